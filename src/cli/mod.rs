@@ -1,0 +1,199 @@
+//! The command-line front end: argument parsing, dispatch to one module per subcommand, and the
+//! single place where an outcome becomes a process exit code.
+//!
+//! Exit codes: 0 success, 1 error, 2 usage error, 3 finished but some data was skipped (with
+//! `--strict`, skipped data is an error instead).
+
+mod dump;
+mod info;
+mod progress;
+
+use std::io::{self, IsTerminal as _};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Args, Parser, Subcommand};
+
+use crate::error::Diagnostics;
+use crate::input::{OpenOptions, TimeWindow};
+
+/// Opponent-aware ball-manipulation statistics from RoboCup SSL game logs.
+///
+/// Reads SSL game logs (`.log`, `.log.gz`, indexed or not, truncated or not) and reports what
+/// they hold. Every subcommand streams its input in bounded memory.
+#[derive(Debug, Parser)]
+#[command(name = "ssl-skills", version, about, long_about)]
+pub struct Cli {
+    #[command(flatten)]
+    global: GlobalArgs,
+    #[command(subcommand)]
+    command: Command,
+}
+
+/// Options every subcommand takes.
+#[derive(Debug, Args)]
+struct GlobalArgs {
+    /// Hide progress bars and warnings (errors are still printed).
+    #[arg(long, short, global = true)]
+    quiet: bool,
+    /// Treat skipped data (an undecodable message, a truncated file) as an error (exit 1)
+    /// instead of warning and exiting with code 3.
+    #[arg(long, global = true)]
+    strict: bool,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Summarise logs: format, duration, message counts and rates, cameras, tracker sources,
+    /// teams, score, stages, field size and warnings.
+    Info(info::InfoArgs),
+    /// Print decoded messages as JSON lines (protobuf field names), one per message, for `jq`.
+    Dump(dump::DumpArgs),
+}
+
+/// Options that select part of an input by time.
+#[derive(Clone, Copy, Debug, Args)]
+struct WindowArgs {
+    /// Start at this many seconds after the first message (seeks through the index when the
+    /// log has one).
+    #[arg(long, value_name = "SECONDS")]
+    from: Option<f64>,
+    /// Stop at this many seconds after the first message.
+    #[arg(long, value_name = "SECONDS")]
+    to: Option<f64>,
+}
+
+impl WindowArgs {
+    fn window(self) -> TimeWindow {
+        TimeWindow {
+            from_s: self.from,
+            to_s: self.to,
+        }
+    }
+}
+
+/// How a subcommand ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Outcome {
+    Success,
+    /// Finished, but some data was skipped.
+    DataSkipped,
+    /// Some input could not be processed (reported already).
+    Failed,
+}
+
+impl Outcome {
+    fn merge(self, other: Outcome) -> Outcome {
+        use Outcome::{DataSkipped, Failed, Success};
+        match (self, other) {
+            (Failed, _) | (_, Failed) => Failed,
+            (DataSkipped, _) | (_, DataSkipped) => DataSkipped,
+            (Success, Success) => Success,
+        }
+    }
+}
+
+/// Context shared by every subcommand.
+struct Context {
+    quiet: bool,
+    strict: bool,
+    progress_visible: bool,
+}
+
+impl Context {
+    fn open_options(&self, window: TimeWindow) -> OpenOptions {
+        OpenOptions {
+            window,
+            strict: self.strict,
+        }
+    }
+
+    /// Prints an input's warnings and returns how it ended.
+    fn report(&self, path: &std::path::Path, diagnostics: &Diagnostics) -> Outcome {
+        if !self.quiet || self.strict {
+            for warning in &diagnostics.warnings {
+                eprintln!("warning: {}: {warning}", path.display());
+            }
+            let hidden = diagnostics.warning_count - diagnostics.warnings.len() as u64;
+            if hidden > 0 {
+                eprintln!(
+                    "warning: {}: {hidden} more warnings not shown",
+                    path.display()
+                );
+            }
+        }
+        match diagnostics.loss_summary() {
+            None => Outcome::Success,
+            Some(summary) if self.strict => {
+                eprintln!("error: {}: {summary} (--strict)", path.display());
+                Outcome::Failed
+            }
+            Some(summary) => {
+                if !self.quiet {
+                    eprintln!("warning: {}: {summary}", path.display());
+                }
+                Outcome::DataSkipped
+            }
+        }
+    }
+}
+
+/// Prints an error with its chain of causes, path last.
+fn print_error(path: &std::path::Path, error: &dyn std::error::Error) {
+    let mut text = error.to_string();
+    let mut source = error.source();
+    while let Some(cause) = source {
+        text.push_str(": ");
+        text.push_str(&cause.to_string());
+        source = cause.source();
+    }
+    eprintln!("error: {}: {text}", path.display());
+}
+
+/// Whether an error is a closed pipe (e.g. `| head`), which is not a failure.
+fn is_broken_pipe(error: &anyhow::Error) -> bool {
+    error
+        .chain()
+        .filter_map(|e| e.downcast_ref::<io::Error>())
+        .any(|e| e.kind() == io::ErrorKind::BrokenPipe)
+}
+
+/// Inputs given on the command line.
+#[derive(Clone, Debug, Args)]
+struct InputArgs {
+    /// Log files (`.log`, `.log.gz`; gzip is detected by its magic bytes); `-` reads standard
+    /// input.
+    #[arg(required = true, value_name = "LOG")]
+    inputs: Vec<PathBuf>,
+}
+
+/// Runs the command line and returns the process exit code.
+pub fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(error) => {
+            let code = if error.use_stderr() { 2 } else { 0 };
+            error.print().ok();
+            return ExitCode::from(code);
+        }
+    };
+    let context = Context {
+        quiet: cli.global.quiet,
+        strict: cli.global.strict,
+        progress_visible: !cli.global.quiet && io::stderr().is_terminal(),
+    };
+    let result = match &cli.command {
+        Command::Info(args) => info::run(&context, args),
+        Command::Dump(args) => dump::run(&context, args),
+    };
+    match result {
+        Ok(Outcome::Success) => ExitCode::SUCCESS,
+        Ok(Outcome::DataSkipped) => ExitCode::from(3),
+        Ok(Outcome::Failed) => ExitCode::FAILURE,
+        Err(error) if is_broken_pipe(&error) => ExitCode::SUCCESS,
+        Err(error) => {
+            eprintln!("error: {error:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,244 @@
+//! Positions, errors and warnings shared by every input reader.
+//!
+//! A [`Position`] names where in an input a problem was found: the byte offset of the record's
+//! first byte (in the uncompressed stream for `.gz` files) and the record's index, both counted
+//! from 0. Fatal problems are [`LogError`]s; recoverable ones become [`Warning`]s collected in
+//! [`Diagnostics`], so that a bad message never costs the good data around it.
+
+use std::fmt;
+
+/// Where in an input a record starts.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+pub struct Position {
+    /// Byte offset of the record's first byte (uncompressed stream).
+    pub byte: u64,
+    /// Index of the record in the input, counted from 0.
+    pub message: u64,
+}
+
+impl fmt::Display for Position {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "message #{} at byte {} (0x{:x})",
+            self.message, self.byte, self.byte
+        )
+    }
+}
+
+/// A problem that stops reading an SSL log (or ends it early).
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum LogError {
+    #[error(
+        "the file is empty (an SSL log starts with the 16-byte header \"SSL_LOG_FILE\" + version)"
+    )]
+    Empty,
+    #[error("the file ends after {len} bytes, inside the 16-byte file header")]
+    TruncatedFileHeader { len: usize },
+    #[error("not an SSL log file: header is {}, expected \"SSL_LOG_FILE\"", show_magic(.found))]
+    BadMagic { found: [u8; 12] },
+    #[error("unsupported SSL log version {version} (only version 1 exists)")]
+    UnsupportedVersion { version: i32 },
+    #[error("{pos}: input ends {got} bytes into the 16-byte message header")]
+    TruncatedHeader { pos: Position, got: usize },
+    #[error("{pos}: input ends {got} bytes into a {expected}-byte payload")]
+    TruncatedPayload {
+        pos: Position,
+        expected: u32,
+        got: u64,
+    },
+    #[error("{pos}: message size {size} is negative")]
+    NegativeSize { pos: Position, size: i32 },
+    #[error("{pos}: message size {size} is above the {limit}-byte limit")]
+    SizeOverLimit {
+        pos: Position,
+        size: i32,
+        limit: u32,
+    },
+    #[error("{pos}: the gzip stream is truncated or corrupt ({source})")]
+    Gzip {
+        pos: Position,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{pos}: read failed")]
+    Io {
+        pos: Position,
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+const _: () = assert!(
+    std::mem::size_of::<LogError>() <= 48,
+    "LogError is too large"
+);
+
+fn show_magic(found: &[u8; 12]) -> String {
+    if found.iter().all(|b| b.is_ascii_graphic() || *b == b' ') {
+        format!("{:?}", String::from_utf8_lossy(found))
+    } else {
+        found
+            .iter()
+            .map(|b| format!("{b:02x}"))
+            .collect::<Vec<_>>()
+            .join(" ")
+    }
+}
+
+impl LogError {
+    /// A short machine-readable name for the problem (the `status` of the edge-case README).
+    pub fn status(&self) -> &'static str {
+        match self {
+            LogError::Empty => "empty",
+            LogError::TruncatedFileHeader { .. } => "truncated_header",
+            LogError::BadMagic { .. } => "bad_magic",
+            LogError::UnsupportedVersion { .. } => "bad_version",
+            LogError::TruncatedHeader { .. } => "truncated_header",
+            LogError::TruncatedPayload { .. } => "truncated_payload",
+            LogError::NegativeSize { .. } => "negative_size",
+            LogError::SizeOverLimit { .. } => "huge_size",
+            LogError::Gzip { .. } => "gzip_truncated",
+            LogError::Io { .. } => "io_error",
+        }
+    }
+
+    /// Whether the problem means the input was cut short (as opposed to corrupt framing).
+    pub fn is_truncation(&self) -> bool {
+        matches!(
+            self,
+            LogError::TruncatedHeader { .. }
+                | LogError::TruncatedPayload { .. }
+                | LogError::Gzip { .. }
+        )
+    }
+}
+
+/// What kind of recoverable problem a [`Warning`] reports.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WarningKind {
+    /// A payload that does not decode; the message was skipped.
+    UndecodablePayload,
+    /// The input ended (or stopped being readable) early; everything before was delivered.
+    StreamEnded,
+    /// The index is wrong; the reader falls back to scanning.
+    BadIndex,
+    /// A message of a kind this build cannot analyse (listed, not lost).
+    Unsupported,
+    /// Geometry or other context had to be guessed.
+    Assumption,
+}
+
+impl WarningKind {
+    /// Whether the warning means data was skipped (which makes a run exit with code 3).
+    pub fn loses_data(self) -> bool {
+        matches!(
+            self,
+            WarningKind::UndecodablePayload | WarningKind::StreamEnded
+        )
+    }
+}
+
+/// A recoverable problem, with where it happened.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Warning {
+    pub kind: WarningKind,
+    /// Where the problem is, when the input has positions.
+    pub position: Option<Position>,
+    pub message: String,
+}
+
+impl fmt::Display for Warning {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match &self.position {
+            Some(pos) => write!(f, "{pos}: {}", self.message),
+            None => f.write_str(&self.message),
+        }
+    }
+}
+
+/// How many warnings are kept verbatim; further ones are only counted.
+pub const MAX_KEPT_WARNINGS: usize = 100;
+
+/// Warnings and data-loss counters of one input.
+#[derive(Clone, Debug, Default, serde::Serialize)]
+pub struct Diagnostics {
+    /// The first [`MAX_KEPT_WARNINGS`] warnings.
+    pub warnings: Vec<Warning>,
+    /// All warnings, including those not kept.
+    pub warning_count: u64,
+    /// Messages skipped because their payload did not decode.
+    pub skipped_messages: u64,
+    /// Whether the input ended early (truncated, corrupt framing or gzip stream).
+    pub truncated: bool,
+    /// The error that ended the input early, if any (its `status`).
+    pub end_status: Option<&'static str>,
+}
+
+impl Diagnostics {
+    pub fn warn(&mut self, kind: WarningKind, position: Option<Position>, message: String) {
+        self.warning_count += 1;
+        if self.warnings.len() < MAX_KEPT_WARNINGS {
+            self.warnings.push(Warning {
+                kind,
+                position,
+                message,
+            });
+        }
+    }
+
+    /// Records the error that ended a stream early.
+    pub fn ended_by(&mut self, error: &LogError) {
+        self.truncated = true;
+        self.end_status = Some(error.status());
+        let position = match error {
+            LogError::TruncatedHeader { pos, .. }
+            | LogError::TruncatedPayload { pos, .. }
+            | LogError::NegativeSize { pos, .. }
+            | LogError::SizeOverLimit { pos, .. }
+            | LogError::Gzip { pos, .. }
+            | LogError::Io { pos, .. } => Some(*pos),
+            _ => None,
+        };
+        let text = error.to_string();
+        // The position is part of the error text already; keep it structured, not twice.
+        let text = match position {
+            Some(pos) => text
+                .strip_prefix(&format!("{pos}: "))
+                .map(str::to_owned)
+                .unwrap_or(text),
+            None => text,
+        };
+        self.warn(
+            WarningKind::StreamEnded,
+            position,
+            format!("{text}; reading stopped here, everything before was kept"),
+        );
+    }
+
+    /// Whether any warning means data was skipped.
+    pub fn lost_data(&self) -> bool {
+        self.skipped_messages > 0 || self.truncated
+    }
+
+    /// A one-line summary of the data that was skipped, if any.
+    pub fn loss_summary(&self) -> Option<String> {
+        if !self.lost_data() {
+            return None;
+        }
+        let mut parts = Vec::new();
+        if self.skipped_messages > 0 {
+            parts.push(format!(
+                "{} undecodable message{} skipped",
+                self.skipped_messages,
+                if self.skipped_messages == 1 { "" } else { "s" }
+            ));
+        }
+        if let Some(status) = self.end_status {
+            parts.push(format!("input ended early ({status})"));
+        }
+        Some(parts.join(", "))
+    }
+}

@@ -1,0 +1,420 @@
+//! Opening inputs: files or standard input, plain or gzip (by magic bytes, not by name), with
+//! the index used to seek by time, and problems collected as [`Diagnostics`].
+//!
+//! [`RecordStream`] yields framed records and never fails mid-stream: a framing problem ends it
+//! with a warning, everything before having been delivered. [`MessageStream`] decodes them;
+//! a payload that does not decode is a warning and reading continues with the next record.
+
+use std::fs::File;
+use std::io::{self, BufRead, BufReader, Read, Seek, SeekFrom};
+use std::path::Path;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use flate2::bufread::MultiGzDecoder;
+
+use super::log_format::{RECORD_HEADER_LEN, RecordHeader, type_id};
+use super::log_index::{IndexCheck, IndexStatus, LogIndex, read_index};
+use super::log_reader::{LogReader, RawRecord};
+use super::message::{LogMessage, decode};
+use crate::error::{Diagnostics, LogError, Position, WarningKind};
+
+/// Buffer size for file reads.
+const READ_BUFFER: usize = 256 << 10;
+/// The gzip magic bytes.
+const GZIP_MAGIC: [u8; 2] = [0x1f, 0x8b];
+
+/// A time window in seconds since the first message of the input.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TimeWindow {
+    pub from_s: Option<f64>,
+    pub to_s: Option<f64>,
+}
+
+/// How to open an input.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct OpenOptions {
+    pub window: TimeWindow,
+    /// Stop at the first problem that loses data instead of warning and going on.
+    pub strict: bool,
+}
+
+/// What kind of container an input is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum InputFormat {
+    SslLog,
+}
+
+/// Facts about an opened input that are known before reading it.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct InputInfo {
+    pub path: String,
+    pub format: InputFormat,
+    pub compressed: bool,
+    /// A valid index was found (a wrong one is a warning and counts as absent).
+    pub indexed: bool,
+    /// Size on disk, when the input is a file.
+    pub file_bytes: Option<u64>,
+}
+
+/// A reader that counts the bytes taken from the underlying input (for progress bars).
+struct Counting<R> {
+    inner: R,
+    count: Arc<AtomicU64>,
+}
+
+impl<R: Read> Read for Counting<R> {
+    fn read(&mut self, buf: &mut [u8]) -> io::Result<usize> {
+        let n = self.inner.read(buf)?;
+        self.count.fetch_add(n as u64, Ordering::Relaxed);
+        Ok(n)
+    }
+}
+
+impl<R: BufRead> BufRead for Counting<R> {
+    fn fill_buf(&mut self) -> io::Result<&[u8]> {
+        self.inner.fill_buf()
+    }
+    fn consume(&mut self, amount: usize) {
+        self.count.fetch_add(amount as u64, Ordering::Relaxed);
+        self.inner.consume(amount);
+    }
+}
+
+type BoxedRead = Box<dyn Read + Send>;
+
+/// Framed records of one input, with its diagnostics.
+pub struct RecordStream {
+    info: InputInfo,
+    reader: LogReader<BoxedRead>,
+    diagnostics: Diagnostics,
+    index_check: Option<IndexCheck>,
+    start_ns: Option<i64>,
+    options: OpenOptions,
+    consumed: Arc<AtomicU64>,
+    stopped: bool,
+}
+
+/// Opens an SSL log (`-` is standard input).
+pub fn open(path: &Path, options: OpenOptions) -> Result<RecordStream, LogError> {
+    let consumed = Arc::new(AtomicU64::new(0));
+    let mut diagnostics = Diagnostics::default();
+    let label = path.display().to_string();
+    if path == Path::new("-") {
+        let stdin = BufReader::with_capacity(READ_BUFFER, io::stdin());
+        return from_buffered(label, None, stdin, options, consumed, diagnostics);
+    }
+    let io_error = |source| LogError::Io {
+        pos: Position::default(),
+        source,
+    };
+    let mut file = File::open(path).map_err(io_error)?;
+    let file_bytes = file.metadata().map_err(io_error)?.len();
+    let mut magic = [0u8; 2];
+    let sniffed = file.read(&mut magic).map_err(io_error)?;
+    file.seek(SeekFrom::Start(0)).map_err(io_error)?;
+    if sniffed == 2 && magic == GZIP_MAGIC {
+        let buffered = BufReader::with_capacity(READ_BUFFER, file);
+        return from_buffered(
+            label,
+            Some(file_bytes),
+            buffered,
+            options,
+            consumed,
+            diagnostics,
+        );
+    }
+    let index = match read_index(&mut file).map_err(io_error)? {
+        IndexStatus::Absent => None,
+        IndexStatus::Valid(index) => Some(index),
+        IndexStatus::Invalid(reason) => {
+            diagnostics.warn(
+                WarningKind::BadIndex,
+                None,
+                format!("the index is wrong ({reason}); reading by scanning instead"),
+            );
+            None
+        }
+    };
+    file.seek(SeekFrom::Start(0)).map_err(io_error)?;
+    let info = InputInfo {
+        path: label,
+        format: InputFormat::SslLog,
+        compressed: false,
+        indexed: index.is_some(),
+        file_bytes: Some(file_bytes),
+    };
+    match index {
+        Some(index) => open_indexed(info, file, index, options, consumed, diagnostics),
+        None => {
+            let counted = Counting {
+                inner: BufReader::with_capacity(READ_BUFFER, file),
+                count: consumed.clone(),
+            };
+            let reader = LogReader::new(Box::new(counted) as BoxedRead, false)?;
+            Ok(RecordStream::new(
+                info,
+                reader,
+                diagnostics,
+                None,
+                options,
+                consumed,
+            ))
+        }
+    }
+}
+
+fn from_buffered<R: BufRead + Send + 'static>(
+    path: String,
+    file_bytes: Option<u64>,
+    mut input: R,
+    options: OpenOptions,
+    consumed: Arc<AtomicU64>,
+    diagnostics: Diagnostics,
+) -> Result<RecordStream, LogError> {
+    let head = input.fill_buf().map_err(|source| LogError::Io {
+        pos: Position::default(),
+        source,
+    })?;
+    let gzip = head.starts_with(&GZIP_MAGIC);
+    let counted = Counting {
+        inner: input,
+        count: consumed.clone(),
+    };
+    let boxed: BoxedRead = if gzip {
+        Box::new(BufReader::with_capacity(
+            READ_BUFFER,
+            MultiGzDecoder::new(counted),
+        ))
+    } else {
+        Box::new(counted)
+    };
+    let reader = LogReader::new(boxed, gzip)?;
+    let info = InputInfo {
+        path,
+        format: InputFormat::SslLog,
+        compressed: gzip,
+        indexed: false,
+        file_bytes,
+    };
+    Ok(RecordStream::new(
+        info,
+        reader,
+        diagnostics,
+        None,
+        options,
+        consumed,
+    ))
+}
+
+fn open_indexed(
+    info: InputInfo,
+    mut file: File,
+    index: LogIndex,
+    options: OpenOptions,
+    consumed: Arc<AtomicU64>,
+    diagnostics: Diagnostics,
+) -> Result<RecordStream, LogError> {
+    let io_error = |source| LogError::Io {
+        pos: Position::default(),
+        source,
+    };
+    // Check the header as any reader would, then seek to the window's first record.
+    LogReader::new(&mut file, false)?;
+    let mut start_ns = None;
+    let mut first = 0;
+    if let Some(&first_offset) = index.offsets.first() {
+        let mut header = [0u8; RECORD_HEADER_LEN as usize];
+        file.seek(SeekFrom::Start(first_offset)).map_err(io_error)?;
+        file.read_exact(&mut header).map_err(io_error)?;
+        let start = RecordHeader::decode(&header).receive_ns;
+        start_ns = Some(start);
+        if let Some(from_s) = options.window.from_s {
+            first = index
+                .first_at_or_after(&mut file, start + seconds_to_ns(from_s))
+                .map_err(io_error)?;
+        }
+    }
+    let byte = index
+        .offsets
+        .get(first)
+        .copied()
+        .unwrap_or(index.index_offset);
+    file.seek(SeekFrom::Start(byte)).map_err(io_error)?;
+    consumed.store(byte, Ordering::Relaxed);
+    let counted = Counting {
+        inner: BufReader::with_capacity(READ_BUFFER, file),
+        count: consumed.clone(),
+    };
+    let position = Position {
+        byte,
+        message: first as u64,
+    };
+    let reader = LogReader::after_header(Box::new(counted) as BoxedRead, false, position);
+    let check = IndexCheck::new(index.offsets);
+    let mut stream = RecordStream::new(info, reader, diagnostics, Some(check), options, consumed);
+    stream.start_ns = start_ns;
+    Ok(stream)
+}
+
+fn seconds_to_ns(s: f64) -> i64 {
+    (s * 1e9).round() as i64
+}
+
+impl RecordStream {
+    fn new(
+        info: InputInfo,
+        reader: LogReader<BoxedRead>,
+        diagnostics: Diagnostics,
+        index_check: Option<IndexCheck>,
+        options: OpenOptions,
+        consumed: Arc<AtomicU64>,
+    ) -> Self {
+        RecordStream {
+            info,
+            reader,
+            diagnostics,
+            index_check,
+            start_ns: None,
+            options,
+            consumed,
+            stopped: false,
+        }
+    }
+
+    pub fn info(&self) -> &InputInfo {
+        &self.info
+    }
+
+    pub fn diagnostics(&self) -> &Diagnostics {
+        &self.diagnostics
+    }
+
+    pub fn into_diagnostics(self) -> Diagnostics {
+        self.diagnostics
+    }
+
+    /// Bytes taken from the file so far (compressed bytes for `.gz`), for progress bars.
+    pub fn bytes_consumed(&self) -> u64 {
+        self.consumed.load(Ordering::Relaxed)
+    }
+
+    /// Whether reading stopped because `--strict` turned a problem into an error.
+    pub fn stopped_strict(&self) -> bool {
+        self.options.strict && self.diagnostics.lost_data()
+    }
+
+    /// The next record in the window, or `None` at the end (also after a framing problem,
+    /// which is then in the diagnostics).
+    pub fn next_record(&mut self) -> Option<RawRecord> {
+        loop {
+            if self.stopped {
+                return None;
+            }
+            let record = match self.reader.next() {
+                None => {
+                    self.finish_index_check(None);
+                    return None;
+                }
+                Some(Err(error)) => {
+                    self.diagnostics.ended_by(&error);
+                    self.stopped = true;
+                    return None;
+                }
+                Some(Ok(record)) => record,
+            };
+            if let Some(check) = &mut self.index_check
+                && record.type_id != type_id::INDEX
+            {
+                check.check(record.position.message, record.position.byte);
+            }
+            let is_index = record.type_id == type_id::INDEX;
+            if is_index {
+                self.finish_index_check(Some(record.position.message));
+            }
+            let start = *self.start_ns.get_or_insert(record.receive_ns);
+            if !is_index {
+                let t_s = (record.receive_ns - start) as f64 * 1e-9;
+                if self.options.window.from_s.is_some_and(|from| t_s < from) {
+                    continue;
+                }
+                if self.options.window.to_s.is_some_and(|to| t_s > to) {
+                    self.stopped = true;
+                    return None;
+                }
+            }
+            return Some(record);
+        }
+    }
+
+    /// Turns a mismatch found while scanning into a warning (once, at the end of the scan).
+    fn finish_index_check(&mut self, index_message: Option<u64>) {
+        let Some(mut check) = self.index_check.take() else {
+            return;
+        };
+        if let Some(records) = index_message {
+            check.expect_count(records);
+        }
+        if let Some(reason) = check.mismatch() {
+            self.info.indexed = false;
+            self.diagnostics.warn(
+                WarningKind::BadIndex,
+                None,
+                format!("the index does not match the records ({reason})"),
+            );
+        }
+    }
+
+    /// Records a message that was skipped because it does not decode; under `--strict` it
+    /// stops the stream.
+    pub fn skip_undecodable(&mut self, position: Position, message: String) {
+        self.diagnostics.skipped_messages += 1;
+        self.diagnostics
+            .warn(WarningKind::UndecodablePayload, Some(position), message);
+        if self.options.strict {
+            self.stopped = true;
+        }
+    }
+}
+
+/// Decoded messages of one input.
+pub struct MessageStream {
+    records: RecordStream,
+}
+
+impl MessageStream {
+    pub fn new(records: RecordStream) -> Self {
+        MessageStream { records }
+    }
+
+    pub fn records(&self) -> &RecordStream {
+        &self.records
+    }
+
+    pub fn into_records(self) -> RecordStream {
+        self.records
+    }
+}
+
+impl Iterator for MessageStream {
+    type Item = LogMessage;
+
+    fn next(&mut self) -> Option<LogMessage> {
+        loop {
+            let record = self.records.next_record()?;
+            match decode(record) {
+                Ok(message) => return Some(message),
+                Err(error) => {
+                    let message = error.to_string();
+                    let message = message
+                        .strip_prefix(&format!("{}: ", error.position))
+                        .unwrap_or(&message)
+                        .to_owned();
+                    self.records
+                        .skip_undecodable(error.position, format!("{message}; message skipped"));
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,11 @@
+//! ssl-skills: opponent-aware ball-manipulation statistics from RoboCup Small Size League game
+//! logs.
+//!
+//! The pipeline runs one way: [`input`] (SSL logs and MCAP recordings, streamed) → world model →
+//! events → skill labels → statistics → output. The command-line front end lives in [`cli`];
+//! every other module is a library that knows nothing about files it was not handed.
+
+pub mod cli;
+pub mod error;
+pub mod input;
+pub mod proto;
