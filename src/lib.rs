@@ -9,3 +9,4 @@ pub mod cli;
 pub mod error;
 pub mod input;
 pub mod proto;
+pub mod world;
