@@ -93,7 +93,12 @@ fn table(summary: &Summary) -> String {
         .unwrap_or_default();
     let _ = writeln!(out, "{}", summary.path);
     let _ = writeln!(out, "  format     {format} ({})", flags.join(", "));
-    let _ = writeln!(out, "  duration   {:.3} s", summary.duration_s);
+    let recorded = if (summary.duration_s - summary.recorded_s).abs() > 1e-9 {
+        format!(" ({:.3} s recorded)", summary.recorded_s)
+    } else {
+        String::new()
+    };
+    let _ = writeln!(out, "  duration   {:.3} s{recorded}", summary.duration_s);
     let _ = writeln!(out, "  messages   {}", thousands(summary.messages.total));
     for (name, count) in summary.messages.by_type.entries() {
         if count == 0 {

@@ -96,7 +96,11 @@ pub struct Summary {
     pub compressed: bool,
     pub indexed: bool,
     pub truncated: bool,
+    /// Seconds from the first to the last message.
     pub duration_s: f64,
+    /// Seconds actually recorded: the duration less pauses longer than [`RECORDING_GAP_S`]
+    /// (official recorders pause during breaks). Rates are per recorded second.
+    pub recorded_s: f64,
     pub messages: Counts,
     pub cameras: Vec<u32>,
     pub tracker_sources: Vec<TrackerSource>,
@@ -108,12 +112,17 @@ pub struct Summary {
     pub warnings: Vec<Warning>,
 }
 
+/// A silence longer than this between two messages counts as a recording pause (the league's
+/// auto-recorder pauses at half time; live streams never go silent for seconds).
+pub const RECORDING_GAP_S: f64 = 5.0;
+
 /// Accumulates a [`Summary`] message by message.
 #[derive(Debug, Default)]
 pub struct SummaryBuilder {
     counts: Counts,
     first_ns: Option<i64>,
     last_ns: Option<i64>,
+    paused_ns: i64,
     cameras: BTreeSet<u32>,
     /// Keyed by uuid; frames and the last source name.
     trackers: BTreeMap<String, (String, u64)>,
@@ -135,6 +144,12 @@ impl SummaryBuilder {
         }
         if kind != MessageKind::Index {
             self.first_ns.get_or_insert(message.receive_ns);
+            if let Some(last) = self.last_ns {
+                let gap = message.receive_ns - last;
+                if gap as f64 * 1e-9 > RECORDING_GAP_S {
+                    self.paused_ns += gap;
+                }
+            }
             self.last_ns = Some(message.receive_ns);
         }
         match &message.message {
@@ -208,10 +223,11 @@ impl SummaryBuilder {
             (Some(first), Some(last)) => (last - first) as f64 * 1e-9,
             _ => 0.0,
         };
-        if duration_s > 0.0 {
+        let recorded_s = duration_s - self.paused_ns as f64 * 1e-9;
+        if recorded_s > 0.0 {
             for (name, count) in self.counts.by_type.entries() {
                 if count > 0 && name != "index" {
-                    self.counts.rates_hz.insert(name, count as f64 / duration_s);
+                    self.counts.rates_hz.insert(name, count as f64 / recorded_s);
                 }
             }
         }
@@ -225,6 +241,7 @@ impl SummaryBuilder {
             indexed: info.indexed,
             truncated: diagnostics.truncated,
             duration_s,
+            recorded_s,
             messages: self.counts,
             cameras: self.cameras.into_iter().collect(),
             tracker_sources: self
