@@ -1,1 +1,6 @@
+//! Integration tests: one binary, one module per area.
 
+mod common;
+
+#[path = "it_log.rs"]
+mod it_log;

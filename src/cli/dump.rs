@@ -87,7 +87,7 @@ pub(super) fn run(context: &Context, args: &DumpArgs) -> anyhow::Result<Outcome>
     let mut seen = 0u64;
     while let Some(record) = records.next_record() {
         seen += 1;
-        if seen % progress::UPDATE_EVERY == 0 {
+        if seen.is_multiple_of(progress::UPDATE_EVERY) {
             bar.set_position(records.bytes_consumed());
         }
         let kind = MessageKind::from_type_id(record.type_id);

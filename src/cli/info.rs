@@ -46,7 +46,7 @@ pub(super) fn run(context: &Context, args: &InfoArgs) -> anyhow::Result<Outcome>
         while let Some(message) = messages.next() {
             builder.push(&message);
             seen += 1;
-            if seen % progress::UPDATE_EVERY == 0 {
+            if seen.is_multiple_of(progress::UPDATE_EVERY) {
                 bar.set_position(messages.records().bytes_consumed());
             }
         }
@@ -70,7 +70,7 @@ fn thousands(n: u64) -> String {
     let digits = n.to_string();
     let mut out = String::new();
     for (i, c) in digits.chars().enumerate() {
-        if i > 0 && (digits.len() - i) % 3 == 0 {
+        if i > 0 && (digits.len() - i).is_multiple_of(3) {
             out.push(' ');
         }
         out.push(c);

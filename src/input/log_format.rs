@@ -101,7 +101,7 @@ pub fn index_payload(offsets: &[u64]) -> Vec<u8> {
 /// Decodes the offsets of an index payload; `None` when its layout is not that of an index.
 pub fn parse_index_payload(payload: &[u8]) -> Option<Vec<u64>> {
     let len = payload.len() as u64;
-    if len < INDEX_TRAILER_LEN || (len - INDEX_TRAILER_LEN) % 8 != 0 {
+    if len < INDEX_TRAILER_LEN || !(len - INDEX_TRAILER_LEN).is_multiple_of(8) {
         return None;
     }
     let (offsets, trailer) = payload.split_at(payload.len() - INDEX_TRAILER_LEN as usize);

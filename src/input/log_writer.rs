@@ -21,7 +21,7 @@ pub struct WriteOptions {
 
 enum Sink<W: Write> {
     Plain(W),
-    Gzip(GzEncoder<W>),
+    Gzip(Box<GzEncoder<W>>),
 }
 
 impl<W: Write> Write for Sink<W> {
@@ -50,7 +50,7 @@ impl<W: Write> LogWriter<W> {
     /// Starts a log: writes the file header.
     pub fn new(inner: W, options: WriteOptions) -> io::Result<Self> {
         let mut sink = if options.gzip {
-            Sink::Gzip(GzEncoder::new(inner, Compression::default()))
+            Sink::Gzip(Box::new(GzEncoder::new(inner, Compression::default())))
         } else {
             Sink::Plain(inner)
         };
