@@ -68,6 +68,12 @@ pub enum LogError {
         #[source]
         source: std::io::Error,
     },
+    #[error("not an MCAP file: magic is {}, expected 89 4d 43 41 50 30 0d 0a (\"\\x89MCAP0\\r\\n\")", show_bytes(.found))]
+    McapBadMagic { found: [u8; 8] },
+    #[error("{pos}: the MCAP file is cut short: {detail}")]
+    McapTruncated { pos: Position, detail: Box<str> },
+    #[error("{pos}: corrupt MCAP record: {detail}")]
+    McapCorrupt { pos: Position, detail: Box<str> },
 }
 
 const _: () = assert!(
@@ -79,12 +85,16 @@ fn show_magic(found: &[u8; 12]) -> String {
     if found.iter().all(|b| b.is_ascii_graphic() || *b == b' ') {
         format!("{:?}", String::from_utf8_lossy(found))
     } else {
-        found
-            .iter()
-            .map(|b| format!("{b:02x}"))
-            .collect::<Vec<_>>()
-            .join(" ")
+        show_bytes(found)
     }
+}
+
+fn show_bytes(found: &[u8]) -> String {
+    found
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect::<Vec<_>>()
+        .join(" ")
 }
 
 impl LogError {
@@ -101,6 +111,9 @@ impl LogError {
             LogError::SizeOverLimit { .. } => "huge_size",
             LogError::Gzip { .. } => "gzip_truncated",
             LogError::Io { .. } => "io_error",
+            LogError::McapBadMagic { .. } => "mcap_bad_magic",
+            LogError::McapTruncated { .. } => "mcap_truncated",
+            LogError::McapCorrupt { .. } => "mcap_corrupt",
         }
     }
 
@@ -111,6 +124,7 @@ impl LogError {
             LogError::TruncatedHeader { .. }
                 | LogError::TruncatedPayload { .. }
                 | LogError::Gzip { .. }
+                | LogError::McapTruncated { .. }
         )
     }
 }
@@ -175,6 +189,9 @@ pub struct Diagnostics {
     pub truncated: bool,
     /// The error that ended the input early, if any (its `status`).
     pub end_status: Option<&'static str>,
+    /// MCAP chunks that did not decompress or failed their CRC: their messages after the damage
+    /// (all of them, on a CRC mismatch) are lost; the other chunks are still read.
+    pub corrupt_chunks: u64,
 }
 
 impl Diagnostics {
@@ -199,7 +216,9 @@ impl Diagnostics {
             | LogError::NegativeSize { pos, .. }
             | LogError::SizeOverLimit { pos, .. }
             | LogError::Gzip { pos, .. }
-            | LogError::Io { pos, .. } => Some(*pos),
+            | LogError::Io { pos, .. }
+            | LogError::McapTruncated { pos, .. }
+            | LogError::McapCorrupt { pos, .. } => Some(*pos),
             _ => None,
         };
         let text = error.to_string();
@@ -220,7 +239,7 @@ impl Diagnostics {
 
     /// Whether any warning means data was skipped.
     pub fn lost_data(&self) -> bool {
-        self.skipped_messages > 0 || self.truncated
+        self.skipped_messages > 0 || self.truncated || self.corrupt_chunks > 0
     }
 
     /// A one-line summary of the data that was skipped, if any.
@@ -234,6 +253,13 @@ impl Diagnostics {
                 "{} undecodable message{} skipped",
                 self.skipped_messages,
                 if self.skipped_messages == 1 { "" } else { "s" }
+            ));
+        }
+        if self.corrupt_chunks > 0 {
+            parts.push(format!(
+                "{} corrupt MCAP chunk{} partly or wholly skipped",
+                self.corrupt_chunks,
+                if self.corrupt_chunks == 1 { "" } else { "s" }
             ));
         }
         if let Some(status) = self.end_status {

@@ -70,7 +70,7 @@ pub(super) fn run(context: &Context, args: &DumpArgs) -> anyhow::Result<Outcome>
     let options = SerializeOptions::new()
         .use_proto_field_name(true)
         .stringify_64_bit_integers(false);
-    let mut records = match open(&args.input, context.open_options(args.window.window())) {
+    let mut records = match open(&args.input, context.input_options(&args.window)) {
         Ok(records) => records,
         Err(error) => {
             print_error(&args.input, &error);

@@ -6,6 +6,7 @@ use std::io::Write as _;
 use clap::{Args, ValueEnum};
 
 use super::{Context, InputArgs, Outcome, WindowArgs, print_error, progress};
+use crate::input::source::InputFormat;
 use crate::input::summary::{Summary, SummaryBuilder};
 use crate::input::{MessageStream, open};
 
@@ -30,7 +31,7 @@ pub(super) fn run(context: &Context, args: &InfoArgs) -> anyhow::Result<Outcome>
     let mut outcome = Outcome::Success;
     let mut summaries = Vec::new();
     for path in &args.inputs.inputs {
-        let records = match open(path, context.open_options(args.window.window())) {
+        let records = match open(path, context.input_options(&args.window)) {
             Ok(records) => records,
             Err(error) => {
                 print_error(path, &error);
@@ -53,7 +54,9 @@ pub(super) fn run(context: &Context, args: &InfoArgs) -> anyhow::Result<Outcome>
         bar.finish_and_clear();
         let records = messages.into_records();
         outcome = outcome.merge(context.report(path, records.diagnostics()));
-        summaries.push(builder.finish(&info, records.diagnostics()));
+        let mut summary = builder.finish(&info, records.diagnostics());
+        summary.channels = records.channels();
+        summaries.push(summary);
     }
     let text = match args.format {
         Format::Json if summaries.len() == 1 => serde_json::to_string_pretty(&summaries[0])?,
@@ -80,7 +83,13 @@ fn thousands(n: u64) -> String {
 
 fn table(summary: &Summary) -> String {
     let mut out = String::new();
-    let mut flags = vec![if summary.compressed { "gzip" } else { "plain" }];
+    let mcap = summary.format == InputFormat::Mcap;
+    let mut flags = vec![match (mcap, summary.compressed) {
+        (false, true) => "gzip",
+        (false, false) => "plain",
+        (true, true) => "compressed chunks",
+        (true, false) => "uncompressed",
+    }];
     if summary.indexed {
         flags.push("indexed");
     }
@@ -121,6 +130,22 @@ fn table(summary: &Summary) -> String {
     }
     for (id, count) in &summary.messages.other_ids {
         let _ = writeln!(out, "    (type {id}: {})", thousands(*count));
+    }
+    for (i, channel) in summary.channels.iter().enumerate() {
+        let label = if i == 0 { "channels" } else { "" };
+        let schema = if channel.schema.is_empty() {
+            "no schema".to_owned()
+        } else {
+            format!("{} {}", channel.schema_encoding, channel.schema)
+        };
+        let _ = writeln!(
+            out,
+            "  {label:<10} {} ({schema}, {}): {}{}",
+            channel.topic,
+            channel.encoding,
+            thousands(channel.messages),
+            if channel.used { "" } else { ", skipped" }
+        );
     }
     let cameras: Vec<String> = summary.cameras.iter().map(u32::to_string).collect();
     let _ = writeln!(

@@ -4,6 +4,7 @@
 //! Exit codes: 0 success, 1 error, 2 usage error, 3 finished but some data was skipped (with
 //! `--strict`, skipped data is an error instead).
 
+mod convert;
 mod dump;
 mod info;
 mod progress;
@@ -49,10 +50,13 @@ enum Command {
     Info(info::InfoArgs),
     /// Print decoded messages as JSON lines (protobuf field names), one per message, for `jq`.
     Dump(dump::DumpArgs),
+    /// Convert between SSL logs and MCAP recordings, by the output's extension: `.mcap`, `.log`
+    /// (with an index) or `.log.gz`.
+    Convert(convert::ConvertArgs),
 }
 
-/// Options that select part of an input by time.
-#[derive(Clone, Copy, Debug, Args)]
+/// Options that select part of an input: by time, and MCAP channels by topic.
+#[derive(Clone, Debug, Args)]
 struct WindowArgs {
     /// Start at this many seconds after the first message (seeks through the index when the
     /// log has one).
@@ -61,10 +65,15 @@ struct WindowArgs {
     /// Stop at this many seconds after the first message.
     #[arg(long, value_name = "SECONDS")]
     to: Option<f64>,
+    /// MCAP only: read this topic (repeatable). For each SSL schema with a channel named here,
+    /// only the named channels are read; by default the busiest channel of each schema is read
+    /// (and every tracker channel).
+    #[arg(long, value_name = "TOPIC")]
+    topic: Vec<String>,
 }
 
 impl WindowArgs {
-    fn window(self) -> TimeWindow {
+    fn window(&self) -> TimeWindow {
         TimeWindow {
             from_s: self.from,
             to_s: self.to,
@@ -105,6 +114,15 @@ impl Context {
         OpenOptions {
             window,
             strict: self.strict,
+            topics: Vec::new(),
+        }
+    }
+
+    /// Input options from a subcommand's selection arguments.
+    fn input_options(&self, selection: &WindowArgs) -> OpenOptions {
+        OpenOptions {
+            topics: selection.topic.clone(),
+            ..self.open_options(selection.window())
         }
     }
 
@@ -161,8 +179,8 @@ fn is_broken_pipe(error: &anyhow::Error) -> bool {
 /// Inputs given on the command line.
 #[derive(Clone, Debug, Args)]
 struct InputArgs {
-    /// Log files (`.log`, `.log.gz`; gzip is detected by its magic bytes); `-` reads standard
-    /// input.
+    /// Log files (`.log`, `.log.gz`) or MCAP recordings (`.mcap`), detected by their magic
+    /// bytes; `-` reads standard input.
     #[arg(required = true, value_name = "LOG")]
     inputs: Vec<PathBuf>,
 }
@@ -185,6 +203,7 @@ pub fn main() -> ExitCode {
     let result = match &cli.command {
         Command::Info(args) => info::run(&context, args),
         Command::Dump(args) => dump::run(&context, args),
+        Command::Convert(args) => convert::run(&context, args),
     };
     match result {
         Ok(Outcome::Success) => ExitCode::SUCCESS,

@@ -1,11 +1,13 @@
-//! Input: SSL logs (plain, gzip, indexed, truncated) and their messages, streamed in bounded
-//! memory. This is the first stage of the pipeline (input → world → events → labels → stats →
-//! output); nothing here knows about frames or skills.
+//! Input: SSL logs (plain, gzip, indexed, truncated) and MCAP recordings, and their messages,
+//! streamed in bounded memory. This is the first stage of the pipeline (input → world → events →
+//! labels → stats → output); nothing here knows about frames or skills.
 
 pub mod log_format;
 pub mod log_index;
 pub mod log_reader;
 pub mod log_writer;
+pub mod mcap_reader;
+pub mod mcap_writer;
 pub mod message;
 pub mod source;
 pub mod summary;

@@ -1,5 +1,6 @@
-//! Opening inputs: files or standard input, plain or gzip (by magic bytes, not by name), with
-//! the index used to seek by time, and problems collected as [`Diagnostics`].
+//! Opening inputs: files or standard input, SSL logs plain or gzip, or MCAP recordings (all by
+//! magic bytes, not by name), with the index used to seek by time, and problems collected as
+//! [`Diagnostics`].
 //!
 //! [`RecordStream`] yields framed records and never fails mid-stream: a framing problem ends it
 //! with a warning, everything before having been delivered. [`MessageStream`] decodes them;
@@ -16,7 +17,9 @@ use flate2::bufread::MultiGzDecoder;
 use super::log_format::{RECORD_HEADER_LEN, RecordHeader, type_id};
 use super::log_index::{IndexCheck, IndexStatus, LogIndex, read_index};
 use super::log_reader::{LogReader, RawRecord};
+use super::mcap_reader::{self, McapBytes, McapRecords};
 use super::message::{LogMessage, decode};
+use super::summary::ChannelSummary;
 use crate::error::{Diagnostics, LogError, Position, WarningKind};
 
 /// Buffer size for file reads.
@@ -32,11 +35,14 @@ pub struct TimeWindow {
 }
 
 /// How to open an input.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Debug, Default)]
 pub struct OpenOptions {
     pub window: TimeWindow,
     /// Stop at the first problem that loses data instead of warning and going on.
     pub strict: bool,
+    /// MCAP topics to read: for each SSL schema that has channels named here, only those are
+    /// read (by default the busiest channel of each schema, and every tracker channel).
+    pub topics: Vec<String>,
 }
 
 /// What kind of container an input is.
@@ -44,6 +50,7 @@ pub struct OpenOptions {
 #[serde(rename_all = "kebab-case")]
 pub enum InputFormat {
     SslLog,
+    Mcap,
 }
 
 /// Facts about an opened input that are known before reading it.
@@ -84,19 +91,31 @@ impl<R: BufRead> BufRead for Counting<R> {
 
 type BoxedRead = Box<dyn Read + Send>;
 
+/// Where the records of a stream come from.
+enum Backend {
+    Log {
+        reader: LogReader<BoxedRead>,
+        index_check: Option<IndexCheck>,
+    },
+    Mcap(Box<McapRecords>),
+}
+
 /// Framed records of one input, with its diagnostics.
 pub struct RecordStream {
     info: InputInfo,
-    reader: LogReader<BoxedRead>,
+    backend: Backend,
     diagnostics: Diagnostics,
-    index_check: Option<IndexCheck>,
     start_ns: Option<i64>,
     options: OpenOptions,
     consumed: Arc<AtomicU64>,
     stopped: bool,
 }
 
-/// Opens an SSL log (`-` is standard input).
+/// The first bytes of an MCAP file that are enough to tell it from other inputs (the full magic
+/// is checked by the MCAP reader, which then names a wrong one).
+const MCAP_PREFIX: &[u8] = b"\x89MCAP";
+
+/// Opens an SSL log or an MCAP recording (`-` is standard input).
 pub fn open(path: &Path, options: OpenOptions) -> Result<RecordStream, LogError> {
     let consumed = Arc::new(AtomicU64::new(0));
     let mut diagnostics = Diagnostics::default();
@@ -111,10 +130,24 @@ pub fn open(path: &Path, options: OpenOptions) -> Result<RecordStream, LogError>
     };
     let mut file = File::open(path).map_err(io_error)?;
     let file_bytes = file.metadata().map_err(io_error)?.len();
-    let mut magic = [0u8; 2];
-    let sniffed = file.read(&mut magic).map_err(io_error)?;
+    let mut magic = Vec::with_capacity(MCAP_PREFIX.len());
+    (&mut file)
+        .take(MCAP_PREFIX.len() as u64)
+        .read_to_end(&mut magic)
+        .map_err(io_error)?;
     file.seek(SeekFrom::Start(0)).map_err(io_error)?;
-    if sniffed == 2 && magic == GZIP_MAGIC {
+    if magic == MCAP_PREFIX {
+        let map = mcap_reader::map_file(&file).map_err(io_error)?;
+        return open_mcap(
+            label,
+            Some(file_bytes),
+            McapBytes::Mapped(map),
+            options,
+            diagnostics,
+        );
+    }
+    warn_topics_ignored(&options, &mut diagnostics);
+    if magic.starts_with(&GZIP_MAGIC) {
         let buffered = BufReader::with_capacity(READ_BUFFER, file);
         return from_buffered(
             label,
@@ -165,18 +198,70 @@ pub fn open(path: &Path, options: OpenOptions) -> Result<RecordStream, LogError>
     }
 }
 
+/// `--topic` means nothing for an SSL log: say so rather than silently ignoring it.
+fn warn_topics_ignored(options: &OpenOptions, diagnostics: &mut Diagnostics) {
+    if !options.topics.is_empty() {
+        diagnostics.warn(
+            WarningKind::Assumption,
+            None,
+            "--topic applies to MCAP inputs only; ignored for this SSL log".to_owned(),
+        );
+    }
+}
+
+/// Opens MCAP data that is already mapped or in memory.
+pub(crate) fn open_mcap(
+    path: String,
+    file_bytes: Option<u64>,
+    data: McapBytes,
+    options: OpenOptions,
+    mut diagnostics: Diagnostics,
+) -> Result<RecordStream, LogError> {
+    let (records, facts) = McapRecords::open(data, &options, &mut diagnostics)?;
+    let info = InputInfo {
+        path,
+        format: InputFormat::Mcap,
+        compressed: facts.compressed,
+        indexed: facts.indexed,
+        file_bytes,
+    };
+    Ok(RecordStream {
+        info,
+        backend: Backend::Mcap(Box::new(records)),
+        diagnostics,
+        start_ns: None,
+        options,
+        consumed: Arc::new(AtomicU64::new(0)),
+        stopped: false,
+    })
+}
+
 fn from_buffered<R: BufRead + Send + 'static>(
     path: String,
     file_bytes: Option<u64>,
     mut input: R,
     options: OpenOptions,
     consumed: Arc<AtomicU64>,
-    diagnostics: Diagnostics,
+    mut diagnostics: Diagnostics,
 ) -> Result<RecordStream, LogError> {
-    let head = input.fill_buf().map_err(|source| LogError::Io {
+    let io_error = |source| LogError::Io {
         pos: Position::default(),
         source,
-    })?;
+    };
+    let head = input.fill_buf().map_err(io_error)?;
+    if head.starts_with(MCAP_PREFIX) {
+        // MCAP needs random access (the summary is at the end): standard input is read whole.
+        let mut data = Vec::new();
+        input.read_to_end(&mut data).map_err(io_error)?;
+        return open_mcap(
+            path,
+            file_bytes,
+            McapBytes::Owned(data),
+            options,
+            diagnostics,
+        );
+    }
+    warn_topics_ignored(&options, &mut diagnostics);
     let gzip = head.starts_with(&GZIP_MAGIC);
     let counted = Counting {
         inner: input,
@@ -273,9 +358,11 @@ impl RecordStream {
     ) -> Self {
         RecordStream {
             info,
-            reader,
+            backend: Backend::Log {
+                reader,
+                index_check,
+            },
             diagnostics,
-            index_check,
             start_ns: None,
             options,
             consumed,
@@ -297,7 +384,18 @@ impl RecordStream {
 
     /// Bytes taken from the file so far (compressed bytes for `.gz`), for progress bars.
     pub fn bytes_consumed(&self) -> u64 {
-        self.consumed.load(Ordering::Relaxed)
+        match &self.backend {
+            Backend::Log { .. } => self.consumed.load(Ordering::Relaxed),
+            Backend::Mcap(records) => records.position(),
+        }
+    }
+
+    /// The channels of an MCAP input with their message counts so far (empty for SSL logs).
+    pub fn channels(&self) -> Vec<ChannelSummary> {
+        match &self.backend {
+            Backend::Log { .. } => Vec::new(),
+            Backend::Mcap(records) => records.channels(),
+        }
     }
 
     /// Whether reading stopped because `--strict` turned a problem into an error.
@@ -308,13 +406,49 @@ impl RecordStream {
     /// The next record in the window, or `None` at the end (also after a framing problem,
     /// which is then in the diagnostics).
     pub fn next_record(&mut self) -> Option<RawRecord> {
+        if let Backend::Mcap(records) = &mut self.backend {
+            return loop {
+                if self.stopped {
+                    break None;
+                }
+                let record = records.next_record(&mut self.diagnostics)?;
+                if self.options.strict && self.diagnostics.lost_data() {
+                    self.stopped = true;
+                    break None;
+                }
+                // MCAP messages need not be in time order across chunks: filter, never stop.
+                let start = *self.start_ns.get_or_insert(record.receive_ns);
+                let t_s = (record.receive_ns - start) as f64 * 1e-9;
+                let window = self.options.window;
+                if window.from_s.is_some_and(|from| t_s < from)
+                    || window.to_s.is_some_and(|to| t_s > to)
+                {
+                    continue;
+                }
+                break Some(record);
+            };
+        }
+        let Backend::Log {
+            reader,
+            index_check,
+        } = &mut self.backend
+        else {
+            return None;
+        };
         loop {
             if self.stopped {
                 return None;
             }
-            let record = match self.reader.next() {
+            let record = match reader.next() {
                 None => {
-                    self.finish_index_check(None);
+                    if let Some(check) = index_check.take() {
+                        Self::finish_index_check(
+                            &mut self.info,
+                            &mut self.diagnostics,
+                            check,
+                            None,
+                        );
+                    }
                     return None;
                 }
                 Some(Err(error)) => {
@@ -324,14 +458,19 @@ impl RecordStream {
                 }
                 Some(Ok(record)) => record,
             };
-            if let Some(check) = &mut self.index_check
+            if let Some(check) = index_check
                 && record.type_id != type_id::INDEX
             {
                 check.check(record.position.message, record.position.byte);
             }
             let is_index = record.type_id == type_id::INDEX;
-            if is_index {
-                self.finish_index_check(Some(record.position.message));
+            if is_index && let Some(check) = index_check.take() {
+                Self::finish_index_check(
+                    &mut self.info,
+                    &mut self.diagnostics,
+                    check,
+                    Some(record.position.message),
+                );
             }
             let start = *self.start_ns.get_or_insert(record.receive_ns);
             if !is_index {
@@ -349,16 +488,18 @@ impl RecordStream {
     }
 
     /// Turns a mismatch found while scanning into a warning (once, at the end of the scan).
-    fn finish_index_check(&mut self, index_message: Option<u64>) {
-        let Some(mut check) = self.index_check.take() else {
-            return;
-        };
+    fn finish_index_check(
+        info: &mut InputInfo,
+        diagnostics: &mut Diagnostics,
+        mut check: IndexCheck,
+        index_message: Option<u64>,
+    ) {
         if let Some(records) = index_message {
             check.expect_count(records);
         }
         if let Some(reason) = check.mismatch() {
-            self.info.indexed = false;
-            self.diagnostics.warn(
+            info.indexed = false;
+            diagnostics.warn(
                 WarningKind::BadIndex,
                 None,
                 format!("the index does not match the records ({reason})"),

@@ -88,6 +88,22 @@ pub struct FieldSize {
     pub width_m: f64,
 }
 
+/// One channel of an MCAP input.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+pub struct ChannelSummary {
+    pub topic: String,
+    /// Schema name (empty for a schema-less channel).
+    pub schema: String,
+    /// Schema encoding (`protobuf`, `ros2msg`, ...; empty without a schema).
+    pub schema_encoding: String,
+    /// Message encoding (`protobuf`, `cdr`, ...).
+    pub encoding: String,
+    /// Messages on the channel.
+    pub messages: u64,
+    /// Whether its messages are read as SSL messages.
+    pub used: bool,
+}
+
 /// The summary of one input.
 #[derive(Clone, Debug, Serialize)]
 pub struct Summary {
@@ -109,6 +125,9 @@ pub struct Summary {
     /// Referee stages in the order they first appeared.
     pub stages: Vec<String>,
     pub field: Option<FieldSize>,
+    /// The channels of an MCAP input (empty, and not serialised, for SSL logs).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub channels: Vec<ChannelSummary>,
     pub warnings: Vec<Warning>,
 }
 
@@ -257,6 +276,7 @@ impl SummaryBuilder {
             score: self.score,
             stages: self.stages.into_iter().map(stage_name).collect(),
             field: self.field.or(self.legacy_field),
+            channels: Vec::new(),
             warnings: diagnostics.warnings.clone(),
         }
     }
