@@ -4,3 +4,6 @@ mod common;
 
 #[path = "it_log.rs"]
 mod it_log;
+
+#[path = "it_world.rs"]
+mod it_world;

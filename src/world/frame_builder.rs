@@ -1,0 +1,407 @@
+//! [`FrameBuilder`]: the push-based state machine that turns log messages into [`Frame`]s at
+//! a fixed rate on the receive clock, and [`frames`], the same as an iterator adaptor.
+//!
+//! ```text
+//! push(message) ─┬─ referee ──► RefereeTracker ─► queue by receive time ─┐
+//!                ├─ geometry ─► GeometryTracker ─────────────────────────┤
+//!                ├─ tracker ──► TrackerPath (chosen source) ─────────────┼─► Frame at T_k
+//!                └─ vision ───► VisionWorld (reorder, ball + robot filters)┘   (k = 0, 1, …)
+//! ```
+//!
+//! Frame `k` is at receive time `T_k = first message + k / rate` and is built once every
+//! sample captured up to `T_k` has arrived (the source's watermark has passed it), so frames
+//! trail the input by the reorder window and never use later measurements. Across a recording
+//! gap (no message for [`RECORDING_GAP_S`]) no frames are made. Frames wait (at most
+//! [`WorldConfig::geometry_wait_s`]) for the first geometry packet; without one they get the
+//! standard field of the division the robot count suggests, with a warning.
+
+use std::collections::VecDeque;
+
+use serde::Serialize;
+
+use super::config::{SourceChoice, WorldConfig};
+use super::frame::{BallState, Frame, RefereeState, RobotState, Team};
+use super::geometry::{Division, GeometryOrigin, GeometryTracker};
+use super::referee_state::RefereeTracker;
+use super::tracker::{TrackerPath, TrackerSourceInfo};
+use super::units::{NS_PER_S, s_from_ns};
+use super::vision::{VisionStats, VisionWorld};
+use crate::input::{LogMessage, Message};
+
+/// A pause without any message longer than this (s) is a recording gap (e.g. the unrecorded
+/// half-time break): no frames are made inside it. Longer than any message period of a live
+/// game (vision and tracker 60 Hz, referee 10 Hz).
+pub const RECORDING_GAP_S: f64 = 1.0;
+/// Samples delayed by more than this (s) beyond the reorder window are not waited for: a frame
+/// is built once the receive clock is this far past it even if its source sent nothing.
+pub const MAX_SOURCE_DELAY_S: f64 = 0.1;
+
+/// Which path produces the states.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ActiveSource {
+    Tracker,
+    Vision,
+}
+
+/// What the world model did, for reports.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct WorldStats {
+    /// The path that produced the states (`None` before it was decided).
+    pub source: Option<ActiveSource>,
+    /// The tracker source in use.
+    pub tracker: Option<TrackerSourceInfo>,
+    /// Every tracker source seen.
+    pub tracker_sources: Vec<TrackerSourceInfo>,
+    /// Counters of the vision path, when it ran.
+    pub vision: Option<VisionStats>,
+    pub frames: u64,
+    /// Where the geometry came from (of the last frame).
+    pub geometry: Option<GeometryOrigin>,
+    pub warnings: Vec<String>,
+}
+
+/// Turns messages into frames; see the module documentation.
+#[derive(Debug)]
+pub struct FrameBuilder {
+    config: WorldConfig,
+    period_ns: i64,
+    epoch_ns: Option<i64>,
+    next_frame_ns: i64,
+    last_receive_ns: i64,
+    source: Option<ActiveSource>,
+    tracker: Option<TrackerPath>,
+    vision: Option<VisionWorld>,
+    saw_vision_2014: bool,
+    referee: RefereeTracker,
+    referee_queue: VecDeque<(i64, RefereeState)>,
+    referee_current: RefereeState,
+    geometry: GeometryTracker,
+    most_robots_per_team: usize,
+    /// Frames waiting for the first geometry.
+    pending: VecDeque<Frame>,
+    ready: VecDeque<Frame>,
+    frames: u64,
+    warnings: Vec<String>,
+}
+
+impl FrameBuilder {
+    pub fn new(config: WorldConfig) -> Self {
+        let rate = if config.rate_hz.is_finite() && config.rate_hz > 0.0 {
+            config.rate_hz
+        } else {
+            WorldConfig::default().rate_hz
+        };
+        let source = match config.source {
+            SourceChoice::Auto => None,
+            SourceChoice::Tracker => Some(ActiveSource::Tracker),
+            SourceChoice::Vision => Some(ActiveSource::Vision),
+        };
+        let tracker = (source != Some(ActiveSource::Vision))
+            .then(|| TrackerPath::new(config.tracker.clone()));
+        let vision = (source != Some(ActiveSource::Tracker)).then(|| {
+            VisionWorld::new(
+                config.reorder_window_s,
+                config.ball.clone(),
+                config.robot.clone(),
+            )
+        });
+        FrameBuilder {
+            period_ns: ((NS_PER_S / rate).round() as i64).max(1),
+            config,
+            epoch_ns: None,
+            next_frame_ns: 0,
+            last_receive_ns: 0,
+            source,
+            tracker,
+            vision,
+            saw_vision_2014: false,
+            referee: RefereeTracker::default(),
+            referee_queue: VecDeque::new(),
+            referee_current: RefereeState::default(),
+            geometry: GeometryTracker::default(),
+            most_robots_per_team: 0,
+            pending: VecDeque::new(),
+            ready: VecDeque::new(),
+            frames: 0,
+            warnings: Vec::new(),
+        }
+    }
+
+    /// Takes the next message (in receive order).
+    pub fn push(&mut self, message: &LogMessage) {
+        if matches!(message.message, Message::Index(_)) {
+            return;
+        }
+        let receive_ns = message.receive_ns;
+        let epoch_ns = *self.epoch_ns.get_or_insert_with(|| {
+            self.next_frame_ns = receive_ns;
+            self.last_receive_ns = receive_ns;
+            receive_ns
+        });
+        if receive_ns < self.last_receive_ns {
+            // Receive order is guaranteed by the log format; an earlier stamp is taken as now.
+        } else {
+            if s_from_ns(receive_ns - self.last_receive_ns) > RECORDING_GAP_S {
+                self.emit(self.world_s(self.last_receive_ns));
+                let behind = receive_ns - self.next_frame_ns;
+                if behind > 0 {
+                    let steps = (behind + self.period_ns - 1) / self.period_ns;
+                    self.next_frame_ns += steps * self.period_ns;
+                }
+            }
+            self.last_receive_ns = receive_ns;
+        }
+        let receive_s = self.world_s(receive_ns);
+        let epoch_s = s_from_ns(epoch_ns);
+        match &message.message {
+            Message::Referee(referee) => {
+                self.referee.push(referee);
+                self.referee_queue
+                    .push_back((receive_ns, self.referee.state().clone()));
+            }
+            Message::Vision2014(packet) => {
+                self.saw_vision_2014 = true;
+                if let Some(geometry) = &packet.geometry {
+                    self.geometry.push(geometry);
+                    self.release_pending();
+                }
+                if let (Some(vision), Some(detection)) = (&mut self.vision, &packet.detection) {
+                    vision.set_ball_model(self.geometry.ball_model());
+                    vision.push(detection, receive_s, epoch_s);
+                }
+            }
+            Message::Vision2010(packet) => {
+                if let Some(geometry) = &packet.geometry {
+                    self.geometry.push_legacy(geometry);
+                    self.release_pending();
+                }
+                if let (false, Some(vision), Some(detection)) =
+                    (self.saw_vision_2014, &mut self.vision, &packet.detection)
+                {
+                    vision.push(detection, receive_s, epoch_s);
+                }
+            }
+            Message::Tracker(packet) => {
+                if let Some(tracker) = &mut self.tracker {
+                    tracker.push(packet, receive_s, epoch_s);
+                }
+            }
+            _ => {}
+        }
+        self.decide_source(false);
+        let watermark = self.watermark(receive_s);
+        self.emit(watermark);
+    }
+
+    /// Ends the input: builds the remaining frames up to the last message.
+    pub fn finish(&mut self) {
+        if self.epoch_ns.is_none() {
+            return;
+        }
+        self.decide_source(true);
+        self.emit(self.world_s(self.last_receive_ns));
+        if !self.pending.is_empty() {
+            self.default_geometry();
+        }
+    }
+
+    /// The next finished frame.
+    pub fn pop_frame(&mut self) -> Option<Frame> {
+        self.ready.pop_front()
+    }
+
+    /// What the world model did so far.
+    pub fn stats(&self) -> WorldStats {
+        WorldStats {
+            source: self.source,
+            tracker: self.tracker.as_ref().and_then(|t| t.active().cloned()),
+            tracker_sources: self
+                .tracker
+                .as_ref()
+                .map(|t| t.sources().cloned().collect())
+                .unwrap_or_default(),
+            vision: self.vision.as_ref().map(VisionWorld::stats),
+            frames: self.frames,
+            geometry: self.geometry.origin(),
+            warnings: self.warnings.clone(),
+        }
+    }
+
+    fn world_s(&self, ns: i64) -> f64 {
+        s_from_ns(ns - self.epoch_ns.unwrap_or(ns))
+    }
+
+    /// In `auto` mode: tracker once a tracker frame arrived, vision after
+    /// [`WorldConfig::auto_decide_s`] without one.
+    fn decide_source(&mut self, at_end: bool) {
+        if self.source.is_some() {
+            return;
+        }
+        let has_tracker = self.tracker.as_ref().is_some_and(TrackerPath::has_frames);
+        let waited = self.world_s(self.last_receive_ns) >= self.config.auto_decide_s;
+        if has_tracker {
+            self.source = Some(ActiveSource::Tracker);
+            self.vision = None;
+        } else if waited || at_end {
+            self.source = Some(ActiveSource::Vision);
+            self.tracker = None;
+        }
+    }
+
+    /// World time up to which frames can be built now.
+    fn watermark(&self, now_s: f64) -> f64 {
+        match self.source {
+            None => f64::NEG_INFINITY,
+            Some(ActiveSource::Tracker) => {
+                let newest = self
+                    .tracker
+                    .as_ref()
+                    .and_then(TrackerPath::newest_t)
+                    .unwrap_or(f64::NEG_INFINITY);
+                newest.max(now_s - MAX_SOURCE_DELAY_S)
+            }
+            Some(ActiveSource::Vision) => {
+                let window = self.config.reorder_window_s;
+                let newest = self
+                    .vision
+                    .as_ref()
+                    .map_or(f64::NEG_INFINITY, VisionWorld::watermark);
+                newest.max(now_s - window - MAX_SOURCE_DELAY_S)
+            }
+        }
+    }
+
+    fn emit(&mut self, watermark: f64) {
+        let Some(epoch_ns) = self.epoch_ns else {
+            return;
+        };
+        if self.source.is_none() {
+            return;
+        }
+        loop {
+            let frame_ns = self.next_frame_ns;
+            let t = s_from_ns(frame_ns - epoch_ns);
+            if t > watermark || frame_ns > self.last_receive_ns {
+                break;
+            }
+            let (ball, robots) = self.state_at(t);
+            while let Some((_, state)) =
+                self.referee_queue.front().filter(|(ns, _)| *ns <= frame_ns)
+            {
+                self.referee_current = state.clone();
+                self.referee_queue.pop_front();
+            }
+            let yellow = robots.iter().filter(|r| r.key.team == Team::Yellow).count();
+            self.most_robots_per_team = self
+                .most_robots_per_team
+                .max(yellow)
+                .max(robots.len() - yellow);
+            let frame = Frame {
+                log_time_ns: frame_ns,
+                t_s: t,
+                ball,
+                robots,
+                referee: self.referee_current.clone(),
+                geometry: self
+                    .geometry
+                    .geometry()
+                    .copied()
+                    .unwrap_or_else(|| Division::B.geometry()),
+            };
+            self.frames += 1;
+            self.next_frame_ns += self.period_ns;
+            if self.geometry.geometry().is_some() {
+                self.ready.push_back(frame);
+            } else {
+                self.pending.push_back(frame);
+                let wait_frames = self.config.geometry_wait_s * NS_PER_S / self.period_ns as f64;
+                if self.pending.len() as f64 >= wait_frames {
+                    self.default_geometry();
+                }
+            }
+        }
+    }
+
+    fn state_at(&mut self, t: f64) -> (Option<BallState>, Vec<RobotState>) {
+        match (self.source, &mut self.tracker, &mut self.vision) {
+            (Some(ActiveSource::Tracker), Some(tracker), _) => tracker.state_at(t),
+            (Some(ActiveSource::Vision), _, Some(vision)) => vision.state_at(t),
+            _ => (None, Vec::new()),
+        }
+    }
+
+    fn default_geometry(&mut self) {
+        let division = Division::from_robots_per_team(self.most_robots_per_team);
+        self.geometry.set_default(division);
+        self.warnings.push(format!(
+            "no geometry packet in the first {:.1} s; using the standard Division {division:?} \
+             field ({} robots per team seen)",
+            self.config.geometry_wait_s, self.most_robots_per_team
+        ));
+        self.release_pending();
+    }
+
+    fn release_pending(&mut self) {
+        let Some(geometry) = self.geometry.geometry().copied() else {
+            return;
+        };
+        self.ready
+            .extend(self.pending.drain(..).map(|mut frame: Frame| {
+                frame.geometry = geometry;
+                frame
+            }));
+    }
+}
+
+/// Frames of a message stream, built lazily; see [`frames`].
+pub struct Frames<I> {
+    messages: I,
+    builder: FrameBuilder,
+    done: bool,
+}
+
+impl<I> Frames<I> {
+    pub fn builder(&self) -> &FrameBuilder {
+        &self.builder
+    }
+
+    /// The message iterator (for its diagnostics) and the builder (for its stats).
+    pub fn into_parts(self) -> (I, FrameBuilder) {
+        (self.messages, self.builder)
+    }
+}
+
+impl<I: Iterator<Item = LogMessage>> Iterator for Frames<I> {
+    type Item = Frame;
+
+    fn next(&mut self) -> Option<Frame> {
+        loop {
+            if let Some(frame) = self.builder.pop_frame() {
+                return Some(frame);
+            }
+            if self.done {
+                return None;
+            }
+            match self.messages.next() {
+                Some(message) => self.builder.push(&message),
+                None => {
+                    self.builder.finish();
+                    self.done = true;
+                }
+            }
+        }
+    }
+}
+
+/// The frames of a message stream, in bounded memory.
+pub fn frames<I: IntoIterator<Item = LogMessage>>(
+    messages: I,
+    config: &WorldConfig,
+) -> Frames<I::IntoIter> {
+    Frames {
+        messages: messages.into_iter(),
+        builder: FrameBuilder::new(config.clone()),
+        done: false,
+    }
+}

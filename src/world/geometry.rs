@@ -1,0 +1,308 @@
+//! Field geometry and the ball model, from SSL-Vision geometry packets (the current
+//! `SSL_GeometryData` layout of message type 4 and the legacy layout of type 2), or, when a log
+//! has none, the standard field of a division.
+//!
+//! Division sizes are the league rules' (`RoboCup-SSL/ssl-rules:chapters/playingenvironment.adoc`,
+//! see `shared/reference/detection-practice.md` §3.4); the ball model defaults are TIGERs'
+//! (`Sumatra:config/geometry/DIV_A.txt`, §3.3 there).
+
+use serde::{Deserialize, Serialize};
+
+use super::frame::Geometry;
+use super::units::{m_from_mm, m_from_mm_i32};
+use crate::proto::{self, robo_cup2014_legacy};
+
+/// Ball radius (m) by the rules: 43 mm diameter.
+pub const BALL_RADIUS_M: f64 = 0.0215;
+/// Robot radius (m) the rules assume for distances.
+pub const MAX_ROBOT_RADIUS_M: f64 = 0.09;
+/// More robots than this on one team means Division A (Division B plays 6 v 6).
+pub const DIVISION_B_MAX_ROBOTS: usize = 6;
+
+/// A league division.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Division {
+    A,
+    B,
+}
+
+impl Division {
+    /// The division a team size suggests.
+    pub fn from_robots_per_team(robots: usize) -> Division {
+        if robots > DIVISION_B_MAX_ROBOTS {
+            Division::A
+        } else {
+            Division::B
+        }
+    }
+
+    /// The standard field of the division.
+    pub fn geometry(self) -> Geometry {
+        match self {
+            Division::A => Geometry {
+                field_length_m: 12.0,
+                field_width_m: 9.0,
+                goal_width_m: 1.8,
+                goal_depth_m: 0.18,
+                boundary_width_m: 0.3,
+                penalty_area_depth_m: 1.8,
+                penalty_area_width_m: 3.6,
+                ball_radius_m: BALL_RADIUS_M,
+                max_robot_radius_m: MAX_ROBOT_RADIUS_M,
+            },
+            Division::B => Geometry {
+                field_length_m: 9.0,
+                field_width_m: 6.0,
+                goal_width_m: 1.0,
+                goal_depth_m: 0.18,
+                boundary_width_m: 0.3,
+                penalty_area_depth_m: 1.0,
+                penalty_area_width_m: 2.0,
+                ball_radius_m: BALL_RADIUS_M,
+                max_robot_radius_m: MAX_ROBOT_RADIUS_M,
+            },
+        }
+    }
+}
+
+/// The straight two-phase ball model: the ball slides with `acc_slide_mps2` until its speed
+/// drops below `k_switch` × the speed at the last kick, then rolls with `acc_roll_mps2`.
+/// Decelerations are positive magnitudes here (the protocol sends them negative).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct BallModel {
+    /// Sliding deceleration (m/s²). Default 3.0 (TIGERs `DIV_A.txt`).
+    pub acc_slide_mps2: f64,
+    /// Rolling deceleration (m/s²). Default 0.26 (TIGERs `DIV_A.txt`).
+    pub acc_roll_mps2: f64,
+    /// Fraction of the kick speed at which sliding turns into rolling. Default 0.64.
+    pub k_switch: f64,
+}
+
+impl Default for BallModel {
+    fn default() -> Self {
+        BallModel {
+            acc_slide_mps2: 3.0,
+            acc_roll_mps2: 0.26,
+            k_switch: 0.64,
+        }
+    }
+}
+
+impl BallModel {
+    /// The model from a geometry packet's `models`, where its values are usable.
+    pub fn from_models(models: &proto::SslGeometryModels) -> Option<BallModel> {
+        let straight = models.straight_two_phase.as_ref()?;
+        let model = BallModel {
+            acc_slide_mps2: straight.acc_slide?.abs(),
+            acc_roll_mps2: straight.acc_roll?.abs(),
+            k_switch: straight.k_switch?,
+        };
+        let usable = model.acc_slide_mps2.is_finite()
+            && model.acc_roll_mps2.is_finite()
+            && model.k_switch.is_finite()
+            && (0.0..=1.0).contains(&model.k_switch);
+        usable.then_some(model)
+    }
+}
+
+/// A length in mm from the packet if it is there and positive, else the fallback (m).
+fn length_or(mm: Option<i32>, fallback_m: f64) -> f64 {
+    match mm {
+        Some(mm) if mm > 0 => m_from_mm_i32(mm),
+        _ => fallback_m,
+    }
+}
+
+/// Geometry from the current (2014+) field-size message; missing fields come from `fallback`.
+pub fn from_field_size(field: &proto::SslGeometryFieldSize, fallback: &Geometry) -> Geometry {
+    let radius_or = |mm: Option<f32>, fallback_m: f64| match mm {
+        Some(mm) if mm.is_finite() && mm > 0.0 => m_from_mm(mm),
+        _ => fallback_m,
+    };
+    Geometry {
+        field_length_m: length_or(field.field_length, fallback.field_length_m),
+        field_width_m: length_or(field.field_width, fallback.field_width_m),
+        goal_width_m: length_or(field.goal_width, fallback.goal_width_m),
+        goal_depth_m: length_or(field.goal_depth, fallback.goal_depth_m),
+        boundary_width_m: length_or(field.boundary_width, fallback.boundary_width_m),
+        penalty_area_depth_m: length_or(field.penalty_area_depth, fallback.penalty_area_depth_m),
+        penalty_area_width_m: length_or(field.penalty_area_width, fallback.penalty_area_width_m),
+        ball_radius_m: radius_or(field.ball_radius, fallback.ball_radius_m),
+        max_robot_radius_m: radius_or(field.max_robot_radius, fallback.max_robot_radius_m),
+    }
+}
+
+/// Geometry from the legacy (pre-2014) field message of type 2. Its defence area is two
+/// quarter circles of `defense_radius` joined by `defense_stretch`: depth = radius,
+/// width = 2 × radius + stretch.
+pub fn from_legacy_field_size(
+    field: &robo_cup2014_legacy::geometry::SslGeometryFieldSize,
+    fallback: &Geometry,
+) -> Geometry {
+    let radius = length_or(field.defense_radius, fallback.penalty_area_depth_m);
+    let width = match (field.defense_radius, field.defense_stretch) {
+        (Some(r), Some(s)) if r > 0 && s >= 0 => m_from_mm_i32(r) * 2.0 + m_from_mm_i32(s),
+        _ => fallback.penalty_area_width_m,
+    };
+    Geometry {
+        field_length_m: length_or(field.field_length, fallback.field_length_m),
+        field_width_m: length_or(field.field_width, fallback.field_width_m),
+        goal_width_m: length_or(field.goal_width, fallback.goal_width_m),
+        goal_depth_m: length_or(field.goal_depth, fallback.goal_depth_m),
+        boundary_width_m: length_or(field.boundary_width, fallback.boundary_width_m),
+        penalty_area_depth_m: radius,
+        penalty_area_width_m: width,
+        ball_radius_m: fallback.ball_radius_m,
+        max_robot_radius_m: fallback.max_robot_radius_m,
+    }
+}
+
+/// Where the current geometry came from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GeometryOrigin {
+    /// A type-4 geometry packet.
+    Packet,
+    /// A type-2 (legacy layout) geometry packet.
+    LegacyPacket,
+    /// No packet: the standard field of this division.
+    Default(Division),
+}
+
+/// The latest geometry and ball model seen in the stream. Type-4 geometry wins over type-2.
+#[derive(Clone, Debug, Default)]
+pub struct GeometryTracker {
+    current: Option<(Geometry, GeometryOrigin)>,
+    ball_model: BallModel,
+}
+
+impl GeometryTracker {
+    /// Takes a type-4 geometry packet.
+    pub fn push(&mut self, data: &proto::SslGeometryData) {
+        if let Some(field) = &data.field {
+            let fallback = self.fallback();
+            self.current = Some((from_field_size(field, &fallback), GeometryOrigin::Packet));
+        }
+        if let Some(model) = data.models.as_ref().and_then(BallModel::from_models) {
+            self.ball_model = model;
+        }
+    }
+
+    /// Takes a type-2 geometry packet (ignored once type-4 geometry was seen).
+    pub fn push_legacy(&mut self, data: &robo_cup2014_legacy::geometry::SslGeometryData) {
+        if matches!(self.current, Some((_, GeometryOrigin::Packet))) {
+            return;
+        }
+        if let Some(field) = &data.field {
+            let fallback = self.fallback();
+            self.current = Some((
+                from_legacy_field_size(field, &fallback),
+                GeometryOrigin::LegacyPacket,
+            ));
+        }
+    }
+
+    /// Uses the standard field of `division` until a packet arrives.
+    pub fn set_default(&mut self, division: Division) {
+        if self.current.is_none() {
+            self.current = Some((division.geometry(), GeometryOrigin::Default(division)));
+        }
+    }
+
+    pub fn geometry(&self) -> Option<&Geometry> {
+        self.current.as_ref().map(|(g, _)| g)
+    }
+
+    pub fn origin(&self) -> Option<GeometryOrigin> {
+        self.current.as_ref().map(|(_, o)| *o)
+    }
+
+    pub fn ball_model(&self) -> BallModel {
+        self.ball_model
+    }
+
+    fn fallback(&self) -> Geometry {
+        self.geometry()
+            .copied()
+            .unwrap_or_else(|| Division::A.geometry())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn current_layout_in_metres() {
+        let field = proto::SslGeometryFieldSize {
+            field_length: Some(9000),
+            field_width: Some(6000),
+            goal_width: Some(1000),
+            goal_depth: Some(180),
+            boundary_width: Some(300),
+            penalty_area_depth: Some(1000),
+            penalty_area_width: Some(2000),
+            ball_radius: Some(21.5),
+            max_robot_radius: Some(90.0),
+            ..Default::default()
+        };
+        let geometry = from_field_size(&field, &Division::A.geometry());
+        assert_eq!(geometry, Division::B.geometry());
+    }
+
+    #[test]
+    fn legacy_layout_maps_defense_area() {
+        let field = robo_cup2014_legacy::geometry::SslGeometryFieldSize {
+            field_length: Some(12000),
+            field_width: Some(9000),
+            goal_width: Some(1800),
+            goal_depth: Some(180),
+            boundary_width: Some(300),
+            defense_radius: Some(1800),
+            defense_stretch: Some(500),
+            ..Default::default()
+        };
+        let geometry = from_legacy_field_size(&field, &Division::A.geometry());
+        assert_eq!(geometry.field_length_m, 12.0);
+        assert_eq!(geometry.penalty_area_depth_m, 1.8);
+        assert!((geometry.penalty_area_width_m - 4.1).abs() < 1e-12);
+    }
+
+    #[test]
+    fn type4_wins_and_models_are_read() {
+        let mut tracker = GeometryTracker::default();
+        tracker.set_default(Division::B);
+        assert_eq!(tracker.origin(), Some(GeometryOrigin::Default(Division::B)));
+        let data = proto::SslGeometryData {
+            field: Some(proto::SslGeometryFieldSize {
+                field_length: Some(12000),
+                ..Default::default()
+            }),
+            models: Some(proto::SslGeometryModels {
+                straight_two_phase: Some(proto::SslBallModelStraightTwoPhase {
+                    acc_slide: Some(-2.5),
+                    acc_roll: Some(-0.3),
+                    k_switch: Some(0.6),
+                }),
+                chip_fixed_loss: None,
+            }),
+            ..Default::default()
+        };
+        tracker.push(&data);
+        assert_eq!(tracker.origin(), Some(GeometryOrigin::Packet));
+        assert_eq!(tracker.geometry().map(|g| g.field_length_m), Some(12.0));
+        assert_eq!(tracker.ball_model().acc_slide_mps2, 2.5);
+        let legacy = robo_cup2014_legacy::geometry::SslGeometryData {
+            field: Some(Default::default()),
+            calib: Vec::new(),
+        };
+        tracker.push_legacy(&legacy);
+        assert_eq!(tracker.origin(), Some(GeometryOrigin::Packet));
+    }
+
+    #[test]
+    fn division_from_team_size() {
+        assert_eq!(Division::from_robots_per_team(11), Division::A);
+        assert_eq!(Division::from_robots_per_team(6), Division::B);
+    }
+}

@@ -1,0 +1,578 @@
+//! The ball filter: a Kalman filter on position and velocity whose prediction follows the
+//! straight two-phase ball model (slide, then roll) while the ball is free, and a constant
+//! velocity model with high process noise while it is near a robot (held, dribbled, touched).
+//!
+//! Measurements are gated by their Mahalanobis distance. A measurement outside the gate starts
+//! or extends a *candidate*: a short list of mutually consistent outliers. False detections
+//! appear alone and their candidates expire; a kick (or any sudden velocity change) produces
+//! outliers only, so once a candidate holds [`BallFilterConfig::confirm_measurements`] points
+//! and the track got no in-gate measurement since the candidate began, the track is restarted
+//! from a least-squares fit of the candidate. That follows a kick within two camera frames.
+//! Without measurements the track is predicted (`visible = false`) for up to
+//! [`BallFilterConfig::max_coast_s`].
+
+use nalgebra::Vector2;
+use serde::{Deserialize, Serialize};
+
+use super::kalman::AxisCov;
+use crate::world::frame::BallState;
+use crate::world::geometry::BallModel;
+
+/// The most outlier candidates kept at once (the oldest is dropped for a new one).
+pub const MAX_CANDIDATES: usize = 4;
+/// The most points a candidate keeps (older ones are dropped).
+pub const MAX_CANDIDATE_POINTS: usize = 6;
+/// A candidate's points must span at least this long (s) before it can replace the track, so
+/// that two cameras seeing the ball at nearly the same instant do not give a wild velocity.
+pub const MIN_FIT_SPAN_S: f64 = 0.008;
+/// A new point joins a candidate when it lies within this distance (m) of the candidate's
+/// prediction, plus [`CANDIDATE_SPEED_SLACK_MPS`] × elapsed time. 30 mm is 15 σ of the
+/// detection noise of the reference logs and well below the spacing of real balls and false
+/// detections.
+pub const CANDIDATE_TOLERANCE_M: f64 = 0.03;
+/// Velocity uncertainty (m/s) of a candidate prediction, see [`CANDIDATE_TOLERANCE_M`].
+pub const CANDIDATE_SPEED_SLACK_MPS: f64 = 1.0;
+/// For this long (s) after a restart the kick speed (which sets the slide/roll switch) is
+/// re-estimated from the converging velocity: speed + sliding deceleration × time since the
+/// first point of the restart. Two points alone give it only to ±0.2 m/s.
+pub const KICK_SPEED_REFINE_S: f64 = 0.15;
+
+/// Ball filter settings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct BallFilterConfig {
+    /// Standard deviation (m) of one ball detection. Default 0.002 (the reference logs'
+    /// N(0, 2 mm); SSL-Vision reaches 1–3 mm on a calibrated field).
+    pub measurement_sigma_m: f64,
+    /// Process noise of a free ball beyond the ball model: the square root of the spectral
+    /// density of a white acceleration (m/s²/√Hz; over one 60 Hz frame the velocity then
+    /// changes by σ = value / √60). Default 0.1: the model is exact for a free ball except
+    /// near the slide/roll switch.
+    pub free_accel_noise: f64,
+    /// The same for a ball near a robot. Default 2.0: a dribbled ball follows the robot
+    /// (≤ 3 m/s², robots turning with it ≤ 2.5 m/s² centripetal; fixtures README "Simulation
+    /// model"), and contacts change its velocity abruptly.
+    pub near_robot_accel_noise: f64,
+    /// A ball whose centre is closer than this (m) to a robot centre counts as near it.
+    /// Default 0.15: robot radius 0.09 + ball radius 0.0215 + 0.04 margin (the ER-Force
+    /// has-ball distance, detection-practice.md §1.2).
+    pub near_robot_m: f64,
+    /// Mahalanobis gate (χ², 2 degrees of freedom). Default 13.8, the 99.9 % quantile.
+    pub gate_chi2: f64,
+    /// Faster outlier candidates (m/s) are not a ball. Default 10: above the 6.5 m/s rule
+    /// limit; TIGERs' kick detector drops samples above 10 m/s (detection-practice.md §1.3).
+    pub max_speed_mps: f64,
+    /// Consistent outliers needed to restart the track (a kick) or start one. Default 2.
+    pub confirm_measurements: usize,
+    /// A candidate without a new point for this long (s) is dropped. Default 0.1.
+    pub candidate_max_age_s: f64,
+    /// How long (s) a ball without measurements is predicted before it is dropped.
+    /// Default 0.5 (short occlusions by robots).
+    pub max_coast_s: f64,
+    /// A ball measured within this long (s) before a frame is `visible`. Default 0.05
+    /// (three frames at 60 Hz).
+    pub visible_within_s: f64,
+}
+
+impl Default for BallFilterConfig {
+    fn default() -> Self {
+        BallFilterConfig {
+            measurement_sigma_m: 0.002,
+            free_accel_noise: 0.1,
+            near_robot_accel_noise: 2.0,
+            near_robot_m: 0.15,
+            gate_chi2: 13.8,
+            max_speed_mps: 10.0,
+            confirm_measurements: 2,
+            candidate_max_age_s: 0.1,
+            max_coast_s: 0.5,
+            visible_within_s: 0.05,
+        }
+    }
+}
+
+/// One ball detection in world units and world time.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BallMeasurement {
+    /// Capture time (s, world clock).
+    pub t: f64,
+    pub pos: Vector2<f64>,
+    /// Whether the detection lies near a robot (see [`BallFilterConfig::near_robot_m`]).
+    pub near_robot: bool,
+}
+
+/// Counters of the ball filter.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct BallFilterStats {
+    /// Measurements inside the gate.
+    pub accepted: u64,
+    /// Measurements outside the gate.
+    pub outliers: u64,
+    /// Track (re)starts from a candidate: kicks, contacts, reappearances.
+    pub restarts: u64,
+    /// Tracks dropped after coasting too long.
+    pub lost: u64,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Track {
+    t: f64,
+    pos: Vector2<f64>,
+    vel: Vector2<f64>,
+    cov: AxisCov,
+    /// Speed at the last kick or release (for the slide/roll switch).
+    v0: f64,
+    /// Time of the first point of the last restart (about the kick).
+    restart_t: f64,
+    near_robot: bool,
+    last_seen: f64,
+}
+
+#[derive(Clone, Debug, Default)]
+struct Candidate {
+    points: Vec<(f64, Vector2<f64>)>,
+    near_robot: bool,
+}
+
+/// A least-squares line through candidate points, at the last point's time.
+#[derive(Clone, Copy, Debug)]
+struct Fit {
+    t: f64,
+    pos: Vector2<f64>,
+    vel: Vector2<f64>,
+    cov: AxisCov,
+}
+
+/// Moves a ball over `dt` with deceleration `decel` (m/s², along −v) until it stops.
+fn coast(
+    pos: Vector2<f64>,
+    vel: Vector2<f64>,
+    dt: f64,
+    decel: f64,
+) -> (Vector2<f64>, Vector2<f64>) {
+    let speed = vel.norm();
+    if decel <= 0.0 || speed <= 0.0 {
+        return (pos + vel * dt, vel);
+    }
+    let t_stop = speed / decel;
+    if dt >= t_stop {
+        return (pos + vel * (t_stop / 2.0), Vector2::zeros());
+    }
+    let unit = vel / speed;
+    (
+        pos + vel * dt - unit * (0.5 * decel * dt * dt),
+        unit * (speed - decel * dt),
+    )
+}
+
+impl Track {
+    /// The state after `dt` seconds under the ball model (no covariance change).
+    fn propagate(&self, dt: f64, model: &BallModel) -> (Vector2<f64>, Vector2<f64>) {
+        if dt <= 0.0 {
+            return (self.pos, self.vel);
+        }
+        if self.near_robot {
+            return (self.pos + self.vel * dt, self.vel);
+        }
+        let speed = self.vel.norm();
+        let switch_speed = model.k_switch * self.v0;
+        if speed > switch_speed {
+            let t_switch = (speed - switch_speed) / model.acc_slide_mps2.max(f64::EPSILON);
+            if dt <= t_switch {
+                return coast(self.pos, self.vel, dt, model.acc_slide_mps2);
+            }
+            let (pos, vel) = coast(self.pos, self.vel, t_switch, model.acc_slide_mps2);
+            return coast(pos, vel, dt - t_switch, model.acc_roll_mps2);
+        }
+        coast(self.pos, self.vel, dt, model.acc_roll_mps2)
+    }
+}
+
+impl Candidate {
+    /// Fits position and velocity at the last point. While the ball slides freely, the model's
+    /// deceleration is removed first so that the velocity is not biased by it.
+    fn fit(&self, sigma: f64, decel: f64) -> Option<Fit> {
+        let &(t_last, _) = self.points.last()?;
+        let n = self.points.len() as f64;
+        let line = |offset: &dyn Fn(f64) -> Vector2<f64>| {
+            let mean_tau = self.points.iter().map(|(t, _)| t - t_last).sum::<f64>() / n;
+            let mean_z = self
+                .points
+                .iter()
+                .map(|&(t, z)| z + offset(t - t_last))
+                .sum::<Vector2<f64>>()
+                / n;
+            let mut s_tt = 0.0;
+            let mut s_tz = Vector2::zeros();
+            for &(t, z) in &self.points {
+                let tau = t - t_last - mean_tau;
+                s_tt += tau * tau;
+                s_tz += (z + offset(t - t_last) - mean_z) * tau;
+            }
+            (s_tt > 0.0).then(|| {
+                let vel = s_tz / s_tt;
+                (mean_z - vel * mean_tau, vel, mean_tau, s_tt)
+            })
+        };
+        let (pos, vel, mean_tau, s_tt) = line(&|_| Vector2::zeros())?;
+        let (pos, vel, mean_tau, s_tt) = match vel.try_normalize(1e-9) {
+            Some(unit) if decel > 0.0 && !self.near_robot => {
+                line(&|tau| unit * (0.5 * decel * tau * tau)).unwrap_or((pos, vel, mean_tau, s_tt))
+            }
+            _ => (pos, vel, mean_tau, s_tt),
+        };
+        let var = sigma * sigma;
+        Some(Fit {
+            t: t_last,
+            pos,
+            vel,
+            cov: AxisCov {
+                pp: var * (1.0 / n + mean_tau * mean_tau / s_tt),
+                pv: -var * mean_tau / s_tt,
+                vv: var / s_tt,
+            },
+        })
+    }
+
+    /// Where the candidate expects the ball at `t`, and how far from it a point may lie.
+    fn accepts(&self, t: f64, z: Vector2<f64>, config: &BallFilterConfig) -> bool {
+        let Some(&(t_last, z_last)) = self.points.last() else {
+            return false;
+        };
+        let dt = (t - t_last).abs();
+        let expected = match self.fit(config.measurement_sigma_m, 0.0) {
+            Some(fit) if self.points.len() >= 2 => fit.pos + fit.vel * (t - fit.t),
+            _ => {
+                return (z - z_last).norm() <= config.max_speed_mps * dt + CANDIDATE_TOLERANCE_M;
+            }
+        };
+        (z - expected).norm() <= CANDIDATE_TOLERANCE_M + CANDIDATE_SPEED_SLACK_MPS * dt
+    }
+}
+
+/// The ball filter (see the module documentation).
+#[derive(Clone, Debug)]
+pub struct BallFilter {
+    config: BallFilterConfig,
+    model: BallModel,
+    track: Option<Track>,
+    candidates: Vec<Candidate>,
+    stats: BallFilterStats,
+}
+
+impl BallFilter {
+    pub fn new(config: BallFilterConfig) -> Self {
+        BallFilter {
+            config,
+            model: BallModel::default(),
+            track: None,
+            candidates: Vec::new(),
+            stats: BallFilterStats::default(),
+        }
+    }
+
+    /// Uses the ball model from geometry.
+    pub fn set_model(&mut self, model: BallModel) {
+        self.model = model;
+    }
+
+    pub fn stats(&self) -> BallFilterStats {
+        self.stats
+    }
+
+    /// Takes one detection; detections must come in non-decreasing time.
+    pub fn update(&mut self, m: BallMeasurement) {
+        let config = &self.config;
+        if self
+            .track
+            .is_some_and(|track| m.t - track.last_seen > config.max_coast_s)
+        {
+            self.track = None;
+            self.stats.lost += 1;
+        }
+        let r = config.measurement_sigma_m.powi(2);
+        if let Some(track) = &mut self.track {
+            let dt = m.t - track.t;
+            track.near_robot = m.near_robot;
+            let (pos, vel) = track.propagate(dt, &self.model);
+            let sigma_a = if m.near_robot {
+                config.near_robot_accel_noise
+            } else {
+                config.free_accel_noise
+            };
+            let mut cov = track.cov;
+            cov.predict(dt, sigma_a * sigma_a);
+            let gain = cov.gain(r);
+            let innovation = m.pos - pos;
+            if innovation.norm_squared() / gain.s <= config.gate_chi2 {
+                cov.update(gain);
+                track.t = m.t.max(track.t);
+                track.pos = pos + innovation * gain.k_pos;
+                track.vel = vel + innovation * gain.k_vel;
+                track.cov = cov;
+                track.last_seen = track.t;
+                let speed = track.vel.norm();
+                let since_restart = track.t - track.restart_t;
+                if m.near_robot || speed > track.v0 {
+                    track.v0 = speed;
+                } else if since_restart < KICK_SPEED_REFINE_S
+                    && speed > self.model.k_switch * track.v0
+                {
+                    track.v0 = speed + self.model.acc_slide_mps2 * since_restart;
+                }
+                self.stats.accepted += 1;
+                self.candidates.clear();
+                return;
+            }
+        }
+        self.stats.outliers += 1;
+        self.add_to_candidates(m);
+    }
+
+    fn add_to_candidates(&mut self, m: BallMeasurement) {
+        let config = &self.config;
+        self.candidates.retain(|c| {
+            c.points
+                .last()
+                .is_some_and(|&(t, _)| m.t - t <= config.candidate_max_age_s)
+        });
+        let index = match self
+            .candidates
+            .iter()
+            .rposition(|c| c.accepts(m.t, m.pos, config))
+        {
+            Some(index) => index,
+            None => {
+                if self.candidates.len() >= MAX_CANDIDATES {
+                    self.candidates.remove(0);
+                }
+                self.candidates.push(Candidate::default());
+                self.candidates.len() - 1
+            }
+        };
+        let Some(candidate) = self.candidates.get_mut(index) else {
+            return;
+        };
+        if candidate.points.len() >= MAX_CANDIDATE_POINTS {
+            candidate.points.remove(0);
+        }
+        candidate.points.push((m.t, m.pos));
+        candidate.near_robot |= m.near_robot;
+        let span = candidate.points.last().map_or(0.0, |p| p.0)
+            - candidate.points.first().map_or(0.0, |p| p.0);
+        if candidate.points.len() < config.confirm_measurements || span < MIN_FIT_SPAN_S {
+            return;
+        }
+        let Some(fit) = candidate.fit(config.measurement_sigma_m, self.model.acc_slide_mps2) else {
+            return;
+        };
+        if fit.vel.norm() > config.max_speed_mps {
+            return;
+        }
+        let near_robot = candidate.near_robot;
+        let restart_t = candidate.points.first().map_or(fit.t, |p| p.0);
+        self.candidates.remove(index);
+        self.stats.restarts += 1;
+        self.track = Some(Track {
+            t: fit.t,
+            pos: fit.pos,
+            vel: fit.vel,
+            cov: fit.cov,
+            v0: fit.vel.norm() + self.model.acc_slide_mps2 * (fit.t - restart_t),
+            restart_t,
+            near_robot,
+            last_seen: fit.t,
+        });
+    }
+
+    /// The ball at world time `t` (at or after the last measurement), if it is tracked.
+    pub fn state_at(&self, t: f64) -> Option<BallState> {
+        let track = self.track?;
+        let since_seen = t - track.last_seen;
+        if since_seen > self.config.max_coast_s {
+            return None;
+        }
+        let (pos, vel) = track.propagate(t - track.t, &self.model);
+        Some(BallState {
+            pos,
+            vel,
+            height_m: None,
+            visible: since_seen <= self.config.visible_within_s,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A deterministic pseudo-random N(0, σ) sequence (Box–Muller on a xorshift).
+    struct Noise(u64);
+    impl Noise {
+        fn uniform(&mut self) -> f64 {
+            self.0 ^= self.0 << 13;
+            self.0 ^= self.0 >> 7;
+            self.0 ^= self.0 << 17;
+            (self.0 >> 11) as f64 / (1u64 << 53) as f64
+        }
+        fn normal(&mut self, sigma: f64) -> f64 {
+            let u1 = self.uniform().max(1e-12);
+            let u2 = self.uniform();
+            sigma * (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+        }
+    }
+
+    /// True ball on the two-phase model, kicked at `t_kick` from the origin along +x.
+    fn truth(t: f64, t_kick: f64, v0: f64) -> (Vector2<f64>, Vector2<f64>) {
+        let track = Track {
+            t: 0.0,
+            pos: Vector2::zeros(),
+            vel: Vector2::new(v0, 0.0),
+            cov: AxisCov::diagonal(0.0, 0.0),
+            v0,
+            restart_t: 0.0,
+            near_robot: false,
+            last_seen: 0.0,
+        };
+        if t < t_kick {
+            return (Vector2::zeros(), Vector2::zeros());
+        }
+        track.propagate(t - t_kick, &BallModel::default())
+    }
+
+    fn run(
+        filter: &mut BallFilter,
+        noise: &mut Noise,
+        times: impl Iterator<Item = f64>,
+        kick: (f64, f64),
+        skip: impl Fn(f64) -> bool,
+    ) -> Vec<(f64, BallState, Vector2<f64>, Vector2<f64>)> {
+        let mut out = Vec::new();
+        for t in times {
+            let (pos, vel) = truth(t, kick.0, kick.1);
+            if !skip(t) {
+                let z = pos + Vector2::new(noise.normal(0.002), noise.normal(0.002));
+                filter.update(BallMeasurement {
+                    t,
+                    pos: z,
+                    near_robot: false,
+                });
+            }
+            if let Some(state) = filter.state_at(t) {
+                out.push((t, state, pos, vel));
+            }
+        }
+        out
+    }
+
+    fn frames(n: usize) -> impl Iterator<Item = f64> {
+        (0..n).map(|i| i as f64 / 60.0)
+    }
+
+    #[test]
+    fn rolling_ball_is_tracked_closely() {
+        let mut filter = BallFilter::new(BallFilterConfig::default());
+        let mut noise = Noise(7);
+        let out = run(&mut filter, &mut noise, frames(240), (0.0, 4.0), |_| false);
+        let late: Vec<_> = out.iter().filter(|o| o.0 > 0.3).collect();
+        let pos_rmse = (late
+            .iter()
+            .map(|o| (o.1.pos - o.2).norm_squared())
+            .sum::<f64>()
+            / late.len() as f64)
+            .sqrt();
+        let vel_rmse = (late
+            .iter()
+            .map(|o| (o.1.vel - o.3).norm_squared())
+            .sum::<f64>()
+            / late.len() as f64)
+            .sqrt();
+        assert!(pos_rmse < 0.003, "position RMSE {pos_rmse}");
+        assert!(vel_rmse < 0.08, "velocity RMSE {vel_rmse}");
+    }
+
+    #[test]
+    fn kick_is_followed_within_100_ms() {
+        let mut filter = BallFilter::new(BallFilterConfig::default());
+        let mut noise = Noise(11);
+        let out = run(&mut filter, &mut noise, frames(120), (1.0, 5.0), |_| false);
+        assert_eq!(filter.stats().restarts, 2, "start and kick");
+        for o in out.iter().filter(|o| o.0 >= 1.1) {
+            assert!(
+                (o.1.vel - o.3).norm() < 0.2,
+                "at {}: {:?} vs {:?}",
+                o.0,
+                o.1.vel,
+                o.3
+            );
+        }
+    }
+
+    #[test]
+    fn occlusion_is_bridged_and_marked_invisible() {
+        let mut filter = BallFilter::new(BallFilterConfig::default());
+        let mut noise = Noise(3);
+        let hidden = |t: f64| (1.0..1.3).contains(&t);
+        let out = run(&mut filter, &mut noise, frames(120), (0.2, 3.0), hidden);
+        for o in out.iter().filter(|o| o.0 < 1.0) {
+            eprintln!(
+                "T {:.3} {:.4} {:.4} {:?}",
+                o.0,
+                o.1.vel.x - o.3.x,
+                o.1.vel.y - o.3.y,
+                o.1.visible
+            );
+        }
+        let during: Vec<_> = out.iter().filter(|o| (1.1..1.3).contains(&o.0)).collect();
+        assert!(!during.is_empty());
+        for o in &during {
+            assert!(!o.1.visible);
+            assert!((o.1.pos - o.2).norm() < 0.02, "at {}", o.0);
+        }
+        assert!(out.iter().filter(|o| o.0 > 1.4).all(|o| o.1.visible));
+    }
+
+    #[test]
+    fn false_ball_is_rejected() {
+        let mut filter = BallFilter::new(BallFilterConfig::default());
+        let mut noise = Noise(5);
+        for (i, t) in frames(60).enumerate() {
+            filter.update(BallMeasurement {
+                t,
+                pos: Vector2::new(noise.normal(0.002), noise.normal(0.002)),
+                near_robot: false,
+            });
+            if i == 30 {
+                filter.update(BallMeasurement {
+                    t,
+                    pos: Vector2::new(1.5, -0.7),
+                    near_robot: false,
+                });
+            }
+            let state = filter.state_at(t);
+            if i > 2 {
+                assert!(state.is_some_and(|s| s.pos.norm() < 0.01), "frame {i}");
+            }
+        }
+        assert_eq!(filter.stats().restarts, 1);
+        assert_eq!(
+            filter.stats().outliers,
+            3,
+            "the first two detections and the false ball"
+        );
+    }
+
+    #[test]
+    fn lost_after_max_coast() {
+        let mut filter = BallFilter::new(BallFilterConfig::default());
+        for t in frames(10) {
+            filter.update(BallMeasurement {
+                t,
+                pos: Vector2::zeros(),
+                near_robot: false,
+            });
+        }
+        assert!(filter.state_at(0.5).is_some());
+        assert!(filter.state_at(1.0).is_none());
+    }
+}

@@ -1,0 +1,376 @@
+//! The vision path of the world model: raw camera detections (type 4, or type 2 when there is
+//! no type 4) merged into one ball and one track per robot.
+//!
+//! Camera packets arrive out of capture order (each camera has its own phase and latency), so
+//! they wait in a small reorder buffer ([`super::WorldConfig::reorder_window_s`]) and reach
+//! the filters in capture-time order. Packets that arrive after their time was processed are
+//! dropped and counted, as are repeated packets of a camera and detections with a NaN
+//! confidence or position. Robots are updated before the ball of each packet, so the ball
+//! filter knows which balls are near a robot.
+
+pub mod ball_filter;
+pub mod kalman;
+pub mod robot_filter;
+
+use std::cmp::{Ordering, Reverse};
+use std::collections::{BTreeMap, BinaryHeap};
+
+use nalgebra::Vector2;
+use serde::Serialize;
+
+pub use ball_filter::{BallFilter, BallFilterConfig, BallFilterStats, BallMeasurement};
+pub use robot_filter::{RobotFilterConfig, RobotMeasurement, RobotTrack};
+
+use super::clock::ClockSync;
+use super::frame::{BallState, RobotKey, RobotState, Team};
+use super::geometry::BallModel;
+use super::units::{m_from_mm, wrap_angle};
+use crate::proto;
+
+/// Two packets of one camera closer than this in capture time (s) are the same frame (a
+/// camera at 60 Hz sends every 16.7 ms; the type-2 copy of a type-4 packet repeats it).
+pub const SAME_FRAME_S: f64 = 1e-4;
+
+/// Counters of the vision path.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct VisionStats {
+    /// Camera packets taken.
+    pub packets: u64,
+    /// Packets that arrived after their capture time had been processed.
+    pub late_packets: u64,
+    /// Repeated packets of one camera frame.
+    pub duplicate_packets: u64,
+    /// Packets without a usable capture time.
+    pub packets_without_time: u64,
+    /// Detections dropped for a NaN confidence.
+    pub nan_confidence: u64,
+    /// Detections dropped for a non-finite position or a missing robot id.
+    pub invalid_detections: u64,
+    /// Robot tracks restarted by a jump or a timeout.
+    pub robot_restarts: u64,
+    pub ball: BallFilterStats,
+}
+
+#[derive(Clone, Debug)]
+struct Packet {
+    t: f64,
+    seq: u64,
+    camera: u32,
+    balls: Vec<(f32, Vector2<f64>)>,
+    robots: Vec<(RobotKey, f32, RobotMeasurement)>,
+}
+
+impl PartialEq for Packet {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other) == Ordering::Equal
+    }
+}
+impl Eq for Packet {}
+impl PartialOrd for Packet {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for Packet {
+    fn cmp(&self, other: &Self) -> Ordering {
+        self.t.total_cmp(&other.t).then(self.seq.cmp(&other.seq))
+    }
+}
+
+/// The vision path: reorder buffer, ball filter and robot filters.
+#[derive(Debug)]
+pub struct VisionWorld {
+    reorder_window_s: f64,
+    robot_config: RobotFilterConfig,
+    near_robot_m: f64,
+    heap: BinaryHeap<Reverse<Packet>>,
+    seq: u64,
+    newest_capture: f64,
+    last_processed: f64,
+    camera_last: BTreeMap<u32, f64>,
+    clock: ClockSync,
+    ball: BallFilter,
+    robots: BTreeMap<RobotKey, RobotTrack>,
+    most_robots_per_team: usize,
+    stats: VisionStats,
+}
+
+/// Confidence as a number, with NaN kept (it is counted and dropped later).
+fn confidence(value: Option<f32>) -> f32 {
+    value.unwrap_or(1.0)
+}
+
+impl VisionWorld {
+    pub fn new(
+        reorder_window_s: f64,
+        ball: BallFilterConfig,
+        robot_config: RobotFilterConfig,
+    ) -> Self {
+        VisionWorld {
+            reorder_window_s,
+            robot_config,
+            near_robot_m: ball.near_robot_m,
+            heap: BinaryHeap::new(),
+            seq: 0,
+            newest_capture: f64::NEG_INFINITY,
+            last_processed: f64::NEG_INFINITY,
+            camera_last: BTreeMap::new(),
+            clock: ClockSync::default(),
+            ball: BallFilter::new(ball),
+            robots: BTreeMap::new(),
+            most_robots_per_team: 0,
+            stats: VisionStats::default(),
+        }
+    }
+
+    pub fn set_ball_model(&mut self, model: BallModel) {
+        self.ball.set_model(model);
+    }
+
+    pub fn stats(&self) -> VisionStats {
+        VisionStats {
+            ball: self.ball.stats(),
+            ..self.stats
+        }
+    }
+
+    /// The most robots of one team seen in one camera packet (suggests the division).
+    pub fn most_robots_per_team(&self) -> usize {
+        self.most_robots_per_team
+    }
+
+    /// Whether any camera packet was taken.
+    pub fn has_packets(&self) -> bool {
+        self.stats.packets > 0
+    }
+
+    /// Takes one detection frame received at `receive_s` (world seconds); `epoch_s` is the
+    /// world epoch in Unix seconds.
+    pub fn push(&mut self, detection: &proto::SslDetectionFrame, receive_s: f64, epoch_s: f64) {
+        let Some(t_capture) = detection.t_capture.filter(|t| t.is_finite()) else {
+            self.stats.packets_without_time += 1;
+            return;
+        };
+        self.stats.packets += 1;
+        let t = self.clock.to_receive_clock(receive_s, t_capture - epoch_s);
+        let mut balls = Vec::with_capacity(detection.balls.len());
+        for ball in &detection.balls {
+            let c = confidence(ball.confidence);
+            if c.is_nan() {
+                self.stats.nan_confidence += 1;
+                continue;
+            }
+            let pos = Vector2::new(m_from_mm(ball.x()), m_from_mm(ball.y()));
+            if !(pos.x.is_finite() && pos.y.is_finite()) {
+                self.stats.invalid_detections += 1;
+                continue;
+            }
+            balls.push((c, pos));
+        }
+        let mut robots =
+            Vec::with_capacity(detection.robots_yellow.len() + detection.robots_blue.len());
+        for (team, list) in [
+            (Team::Yellow, &detection.robots_yellow),
+            (Team::Blue, &detection.robots_blue),
+        ] {
+            self.most_robots_per_team = self.most_robots_per_team.max(list.len());
+            for robot in list {
+                let c = confidence(robot.confidence);
+                if c.is_nan() {
+                    self.stats.nan_confidence += 1;
+                    continue;
+                }
+                let pos = Vector2::new(m_from_mm(robot.x()), m_from_mm(robot.y()));
+                let Some(id) = robot.robot_id else {
+                    self.stats.invalid_detections += 1;
+                    continue;
+                };
+                if !(pos.x.is_finite() && pos.y.is_finite()) {
+                    self.stats.invalid_detections += 1;
+                    continue;
+                }
+                let theta_rad = robot
+                    .orientation
+                    .map(f64::from)
+                    .filter(|o| o.is_finite())
+                    .map(wrap_angle);
+                robots.push((
+                    RobotKey { team, id },
+                    c,
+                    RobotMeasurement { t, pos, theta_rad },
+                ));
+            }
+        }
+        // One detection per robot and packet: the most confident.
+        robots.sort_by(|a, b| a.0.cmp(&b.0).then(b.1.total_cmp(&a.1)));
+        robots.dedup_by_key(|r| r.0);
+        balls.sort_by(|a, b| b.0.total_cmp(&a.0));
+        self.newest_capture = self.newest_capture.max(t);
+        self.seq += 1;
+        self.heap.push(Reverse(Packet {
+            t,
+            seq: self.seq,
+            camera: detection.camera_id(),
+            balls,
+            robots,
+        }));
+    }
+
+    /// Capture times (world s) up to this one are complete: every packet up to it has arrived.
+    pub fn watermark(&self) -> f64 {
+        self.newest_capture - self.reorder_window_s
+    }
+
+    /// Feeds the filters every buffered packet captured at or before `t`.
+    fn advance(&mut self, t: f64) {
+        while self.heap.peek().is_some_and(|p| p.0.t <= t) {
+            let Some(Reverse(packet)) = self.heap.pop() else {
+                break;
+            };
+            self.process(packet);
+        }
+    }
+
+    fn process(&mut self, packet: Packet) {
+        if packet.t < self.last_processed {
+            self.stats.late_packets += 1;
+            return;
+        }
+        let last = self
+            .camera_last
+            .entry(packet.camera)
+            .or_insert(f64::NEG_INFINITY);
+        if packet.t - *last < SAME_FRAME_S {
+            self.stats.duplicate_packets += 1;
+            return;
+        }
+        *last = packet.t;
+        self.last_processed = packet.t;
+        for (key, _, m) in &packet.robots {
+            match self.robots.get_mut(key) {
+                Some(track) => {
+                    if !track.update(m, &self.robot_config) {
+                        self.stats.robot_restarts += 1;
+                    }
+                }
+                None => {
+                    self.robots
+                        .insert(*key, RobotTrack::new(m, &self.robot_config));
+                }
+            }
+        }
+        for &(_, pos) in &packet.balls {
+            let near_robot = self.robots.values().any(|r| {
+                !r.timed_out(packet.t, &self.robot_config)
+                    && (r.pos() - pos).norm_squared() < self.near_robot_m * self.near_robot_m
+            });
+            self.ball.update(BallMeasurement {
+                t: packet.t,
+                pos,
+                near_robot,
+            });
+        }
+    }
+
+    /// The state at world time `t` (non-decreasing between calls), after feeding the filters
+    /// every packet captured up to `t`.
+    pub fn state_at(&mut self, t: f64) -> (Option<BallState>, Vec<RobotState>) {
+        self.advance(t);
+        let config = &self.robot_config;
+        self.robots.retain(|_, track| !track.timed_out(t, config));
+        let robots = self
+            .robots
+            .iter()
+            .map(|(key, track)| track.state_at(*key, t, config))
+            .collect();
+        (self.ball.state_at(t), robots)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn detection(camera: u32, t: f64, ball_x: f32, robot_x: f32) -> proto::SslDetectionFrame {
+        proto::SslDetectionFrame {
+            frame_number: Some(1),
+            t_capture: Some(t),
+            t_sent: Some(t),
+            t_capture_camera: None,
+            camera_id: Some(camera),
+            balls: vec![proto::SslDetectionBall {
+                confidence: Some(0.9),
+                area: Some(80),
+                x: Some(ball_x),
+                y: Some(0.0),
+                z: None,
+                pixel_x: Some(0.0),
+                pixel_y: Some(0.0),
+            }],
+            robots_yellow: vec![proto::SslDetectionRobot {
+                confidence: Some(0.9),
+                robot_id: Some(4),
+                x: Some(robot_x),
+                y: Some(1000.0),
+                orientation: Some(0.5),
+                pixel_x: Some(0.0),
+                pixel_y: Some(0.0),
+                height: Some(150.0),
+            }],
+            robots_blue: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn out_of_order_packets_are_sorted_and_duplicates_merged() {
+        let mut world = VisionWorld::new(
+            0.05,
+            BallFilterConfig::default(),
+            RobotFilterConfig::default(),
+        );
+        // Camera 1 arrives before camera 0 although it was captured later; both see the
+        // robot (overlap).
+        for i in 0..30 {
+            let t = f64::from(i) / 60.0;
+            world.push(&detection(1, t + 0.008, 0.0, 0.0), t + 0.012, 0.0);
+            world.push(&detection(0, t, 0.0, 0.0), t + 0.013, 0.0);
+        }
+        let (ball, robots) = world.state_at(0.3);
+        assert_eq!(world.stats().late_packets, 0);
+        assert!(ball.is_some_and(|b| b.pos.norm() < 1e-3));
+        assert_eq!(robots.len(), 1);
+        assert!((robots[0].pos - Vector2::new(0.0, 1.0)).norm() < 1e-3);
+        assert!((robots[0].theta_rad - 0.5).abs() < 1e-3);
+    }
+
+    #[test]
+    fn nan_confidence_and_repeats_are_dropped() {
+        let mut world = VisionWorld::new(
+            0.05,
+            BallFilterConfig::default(),
+            RobotFilterConfig::default(),
+        );
+        let mut packet = detection(0, 0.0, 0.0, 0.0);
+        packet.robots_yellow[0].confidence = Some(f32::NAN);
+        world.push(&packet, 0.004, 0.0);
+        world.push(&detection(0, 0.0, 0.0, 0.0), 0.005, 0.0);
+        let (_, robots) = world.state_at(0.01);
+        assert!(robots.is_empty());
+        assert_eq!(world.stats().nan_confidence, 1);
+        assert_eq!(world.stats().duplicate_packets, 1);
+    }
+
+    #[test]
+    fn late_packet_is_counted() {
+        let mut world = VisionWorld::new(
+            0.05,
+            BallFilterConfig::default(),
+            RobotFilterConfig::default(),
+        );
+        world.push(&detection(0, 0.1, 0.0, 0.0), 0.104, 0.0);
+        world.state_at(0.1);
+        world.push(&detection(1, 0.05, 0.0, 0.0), 0.2, 0.0);
+        world.state_at(0.2);
+        assert_eq!(world.stats().late_packets, 1);
+    }
+}

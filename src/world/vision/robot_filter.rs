@@ -1,0 +1,242 @@
+//! The robot filter: per robot, a Kalman filter on position and velocity and one on heading
+//! and angular velocity (headings unwrapped through the innovation), both with white
+//! acceleration process noise sized from the robots' motion limits.
+//!
+//! Detections of the same robot by overlapping cameras are independent measurements at their
+//! own capture times and are applied in time order, which merges them. A detection far from
+//! the prediction (a robot put back on the field, an id swap) restarts the track.
+
+use nalgebra::Vector2;
+use serde::{Deserialize, Serialize};
+
+use super::kalman::AxisCov;
+use crate::world::frame::{RobotKey, RobotState};
+use crate::world::units::wrap_angle;
+
+/// Initial velocity standard deviation (m/s) of a new track: the robots' top speed, 3 m/s
+/// (fixtures README "Simulation model"; league robots reach 3–3.5 m/s).
+pub const INITIAL_SPEED_SIGMA_MPS: f64 = 3.0;
+/// Initial angular velocity standard deviation (rad/s) of a new track: turn rate ≤ 10 rad/s.
+pub const INITIAL_TURN_SIGMA_RADPS: f64 = 10.0;
+
+/// Robot filter settings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RobotFilterConfig {
+    /// Standard deviation (m) of one robot position detection. Default 0.003 (the reference
+    /// logs' N(0, 3 mm)).
+    pub measurement_sigma_m: f64,
+    /// Standard deviation (rad) of one orientation detection. Default 0.02 (reference logs).
+    pub orientation_sigma_rad: f64,
+    /// Process noise: the square root of the spectral density of a white acceleration
+    /// (m/s²/√Hz). Default 0.3, tuned on the reference logs (position RMSE 3.4 mm; 0.1 lags,
+    /// 1.0 passes more noise) for robots accelerating at up to 3 m/s² (fixtures README
+    /// "Simulation model").
+    pub accel_noise: f64,
+    /// The same for the angular acceleration (rad/s²/√Hz). Default 2.0, tuned on the
+    /// reference logs (0.5–8 tried) for robots turning at up to 10 rad/s with up to 40 rad/s².
+    pub angular_accel_noise: f64,
+    /// A detection this far (m) from the prediction restarts the track. Default 0.5: a robot
+    /// covers 0.05 m in one 60 Hz frame at 3 m/s.
+    pub reset_distance_m: f64,
+    /// A robot without detections for this long (s) leaves the frames. Default 0.5.
+    pub timeout_s: f64,
+    /// A robot measured within this long (s) before a frame is `visible`. Default 0.05.
+    pub visible_within_s: f64,
+}
+
+impl Default for RobotFilterConfig {
+    fn default() -> Self {
+        RobotFilterConfig {
+            measurement_sigma_m: 0.003,
+            orientation_sigma_rad: 0.02,
+            accel_noise: 0.3,
+            angular_accel_noise: 2.0,
+            reset_distance_m: 0.5,
+            timeout_s: 0.5,
+            visible_within_s: 0.05,
+        }
+    }
+}
+
+/// One robot detection in world units and world time.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RobotMeasurement {
+    pub t: f64,
+    pub pos: Vector2<f64>,
+    /// Heading (rad), when the detection has one.
+    pub theta_rad: Option<f64>,
+}
+
+/// The filter state of one robot.
+#[derive(Clone, Copy, Debug)]
+pub struct RobotTrack {
+    t: f64,
+    pos: Vector2<f64>,
+    vel: Vector2<f64>,
+    cov: AxisCov,
+    theta: f64,
+    omega: f64,
+    theta_cov: AxisCov,
+    has_theta: bool,
+    last_seen: f64,
+}
+
+impl RobotTrack {
+    /// A new track at the first detection.
+    pub fn new(m: &RobotMeasurement, config: &RobotFilterConfig) -> Self {
+        RobotTrack {
+            t: m.t,
+            pos: m.pos,
+            vel: Vector2::zeros(),
+            cov: AxisCov::diagonal(
+                config.measurement_sigma_m.powi(2),
+                INITIAL_SPEED_SIGMA_MPS.powi(2),
+            ),
+            theta: m.theta_rad.unwrap_or(0.0),
+            omega: 0.0,
+            theta_cov: AxisCov::diagonal(
+                config.orientation_sigma_rad.powi(2),
+                INITIAL_TURN_SIGMA_RADPS.powi(2),
+            ),
+            has_theta: m.theta_rad.is_some(),
+            last_seen: m.t,
+        }
+    }
+
+    /// The last position estimate (m).
+    pub fn pos(&self) -> Vector2<f64> {
+        self.pos
+    }
+
+    /// Whether the track has gone without detections for longer than the timeout at `t`.
+    pub fn timed_out(&self, t: f64, config: &RobotFilterConfig) -> bool {
+        t - self.last_seen > config.timeout_s
+    }
+
+    /// Takes one detection (non-decreasing time). Returns `false` when it restarted the track.
+    pub fn update(&mut self, m: &RobotMeasurement, config: &RobotFilterConfig) -> bool {
+        let dt = m.t - self.t;
+        if self.timed_out(m.t, config) {
+            *self = RobotTrack::new(m, config);
+            return false;
+        }
+        let dt = dt.max(0.0);
+        let predicted = self.pos + self.vel * dt;
+        if (m.pos - predicted).norm() > config.reset_distance_m {
+            *self = RobotTrack::new(m, config);
+            return false;
+        }
+        let mut cov = self.cov;
+        cov.predict(dt, config.accel_noise.powi(2));
+        let gain = cov.gain(config.measurement_sigma_m.powi(2));
+        cov.update(gain);
+        let innovation = m.pos - predicted;
+        self.pos = predicted + innovation * gain.k_pos;
+        self.vel += innovation * gain.k_vel;
+        self.cov = cov;
+
+        let predicted_theta = self.theta + self.omega * dt;
+        let mut theta_cov = self.theta_cov;
+        theta_cov.predict(dt, config.angular_accel_noise.powi(2));
+        match m.theta_rad {
+            Some(theta) if self.has_theta => {
+                let gain = theta_cov.gain(config.orientation_sigma_rad.powi(2));
+                theta_cov.update(gain);
+                let innovation = wrap_angle(theta - predicted_theta);
+                self.theta = wrap_angle(predicted_theta + gain.k_pos * innovation);
+                self.omega += gain.k_vel * innovation;
+            }
+            Some(theta) => {
+                self.theta = theta;
+                self.has_theta = true;
+            }
+            None => self.theta = wrap_angle(predicted_theta),
+        }
+        self.theta_cov = theta_cov;
+        self.t = m.t;
+        self.last_seen = m.t;
+        true
+    }
+
+    /// The robot's state at world time `t` (at or after the last detection).
+    pub fn state_at(&self, key: RobotKey, t: f64, config: &RobotFilterConfig) -> RobotState {
+        let dt = (t - self.t).max(0.0);
+        RobotState {
+            key,
+            pos: self.pos + self.vel * dt,
+            theta_rad: wrap_angle(self.theta + self.omega * dt),
+            vel: self.vel,
+            omega_radps: self.omega,
+            visible: t - self.last_seen <= config.visible_within_s,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::world::frame::Team;
+
+    const KEY: RobotKey = RobotKey {
+        team: Team::Blue,
+        id: 1,
+    };
+
+    #[test]
+    fn follows_a_turning_robot_across_the_wrap() {
+        let config = RobotFilterConfig::default();
+        let mut seed = 1u64;
+        let mut noise = move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 33) as f64 / (1u64 << 31) as f64 - 0.5) * 0.02
+        };
+        let truth = |t: f64| (Vector2::new(1.0 * t, -0.5 * t), wrap_angle(3.0 + 2.0 * t));
+        let (pos0, theta0) = truth(0.0);
+        let mut track = RobotTrack::new(
+            &RobotMeasurement {
+                t: 0.0,
+                pos: pos0,
+                theta_rad: Some(theta0),
+            },
+            &config,
+        );
+        let mut worst = (0.0f64, 0.0f64);
+        for i in 1..180 {
+            let t = f64::from(i) / 60.0;
+            let (pos, theta) = truth(t);
+            let m = RobotMeasurement {
+                t,
+                pos: pos + Vector2::new(noise() * 0.1, noise() * 0.1),
+                theta_rad: Some(wrap_angle(theta + noise())),
+            };
+            assert!(track.update(&m, &config));
+            if i > 60 {
+                let state = track.state_at(KEY, t, &config);
+                worst.0 = worst.0.max((state.pos - pos).norm());
+                worst.1 = worst.1.max(wrap_angle(state.theta_rad - theta).abs());
+                assert!((state.vel - Vector2::new(1.0, -0.5)).norm() < 0.1);
+                assert!((state.omega_radps - 2.0).abs() < 0.5);
+            }
+        }
+        assert!(worst.0 < 0.004, "{worst:?}");
+        assert!(worst.1 < 0.02, "{worst:?}");
+    }
+
+    #[test]
+    fn jump_restarts_the_track() {
+        let config = RobotFilterConfig::default();
+        let m = |t: f64, x: f64| RobotMeasurement {
+            t,
+            pos: Vector2::new(x, 0.0),
+            theta_rad: None,
+        };
+        let mut track = RobotTrack::new(&m(0.0, 0.0), &config);
+        assert!(track.update(&m(0.016, 0.001), &config));
+        assert!(!track.update(&m(0.033, 2.0), &config));
+        assert_eq!(track.pos(), Vector2::new(2.0, 0.0));
+        assert!(!track.update(&m(5.0, 2.0), &config), "timed out");
+    }
+}

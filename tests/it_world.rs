@@ -1,0 +1,281 @@
+//! World model against the ground truth of the reference logs: vision-path accuracy (ball and
+//! robots), settling after kicks, and agreement of the tracker and vision paths.
+//!
+//! "The ball rolls freely" at a frame means, in the truth: the ball is present, is not held
+//! (not sitting 111.5 mm ± 3 mm in front of a robot along its heading, where the simulator
+//! puts a held ball), and its velocity did not jump (kick, reception, bounce, wall, pick-up)
+//! within the previous [`SETTLE_S`]. A jump is a change between consecutive truth rows larger
+//! than free deceleration allows (3 m/s² × Δt + 0.05 m/s). Truth (60 Hz on a 1 ms grid) is
+//! interpolated linearly to each frame time.
+
+use std::collections::BTreeMap;
+use std::io::{BufRead as _, BufReader};
+use std::path::{Path, PathBuf};
+
+use flate2::read::GzDecoder;
+use ssl_skills::input::{MessageStream, OpenOptions, TimeWindow, open};
+use ssl_skills::world::{Frame, RobotKey, SourceChoice, Team, WorldConfig, frames};
+
+/// Frames within this long after a velocity jump are not "rolling freely" (the issue's
+/// "settled within 100 ms after a kick").
+const SETTLE_S: f64 = 0.1;
+/// Ball position RMSE limit (m) while rolling freely.
+const BALL_POS_RMSE_M: f64 = 0.005;
+/// Ball velocity RMSE limit (m/s) while rolling freely.
+const BALL_VEL_RMSE_MPS: f64 = 0.10;
+/// Robot position RMSE limit (m).
+const ROBOT_POS_RMSE_M: f64 = 0.004;
+/// Robot orientation RMSE limit (rad).
+const ROBOT_THETA_RMSE_RAD: f64 = 0.02;
+/// Held-ball distance from the robot centre along its heading (fixtures README).
+const DRIBBLER_M: f64 = 0.1115;
+
+fn fixture(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("fixtures/reference-logs")
+        .join(name)
+}
+
+#[derive(Clone, Copy, Debug, Default)]
+struct Obj {
+    x: f64,
+    y: f64,
+    theta: f64,
+    vx: f64,
+    vy: f64,
+}
+
+#[derive(Debug, Default)]
+struct TruthRow {
+    ball: Option<Obj>,
+    robots: BTreeMap<RobotKey, Obj>,
+    free: bool,
+}
+
+/// Truth rows by time in ms (Unix).
+fn read_truth(path: &Path) -> BTreeMap<i64, TruthRow> {
+    let file = std::fs::File::open(path).unwrap();
+    let reader = BufReader::new(GzDecoder::new(file));
+    let mut rows: BTreeMap<i64, TruthRow> = BTreeMap::new();
+    for line in reader.lines().skip(1) {
+        let line = line.unwrap();
+        let f: Vec<&str> = line.split(',').collect();
+        let t_ms = (f[0].parse::<f64>().unwrap() * 1000.0).round() as i64;
+        let num = |s: &str| s.parse::<f64>().unwrap_or(0.0);
+        let obj = Obj {
+            x: num(f[4]) / 1000.0,
+            y: num(f[5]) / 1000.0,
+            theta: num(f[6]),
+            vx: num(f[7]),
+            vy: num(f[8]),
+        };
+        let row = rows.entry(t_ms).or_default();
+        if f[1] == "ball" {
+            row.ball = Some(obj);
+        } else {
+            let team = if f[2] == "yellow" { Team::Yellow } else { Team::Blue };
+            let id = f[3].parse().unwrap();
+            row.robots.insert(RobotKey { team, id }, obj);
+        }
+    }
+    mark_free(&mut rows);
+    rows
+}
+
+fn mark_free(rows: &mut BTreeMap<i64, TruthRow>) {
+    let mut last_jump_ms = i64::MIN / 2;
+    let mut prev: Option<(i64, Obj)> = None;
+    for (&t, row) in rows.iter_mut() {
+        let Some(ball) = row.ball else {
+            last_jump_ms = t;
+            prev = None;
+            continue;
+        };
+        let held = row.robots.values().any(|r| {
+            let fx = r.x + DRIBBLER_M * r.theta.cos();
+            let fy = r.y + DRIBBLER_M * r.theta.sin();
+            ((ball.x - fx).powi(2) + (ball.y - fy).powi(2)).sqrt() < 0.003
+        });
+        if let Some((t0, b0)) = prev {
+            let dt = (t - t0) as f64 / 1000.0;
+            let dv = ((ball.vx - b0.vx).powi(2) + (ball.vy - b0.vy).powi(2)).sqrt();
+            if dt > 0.05 || dv > 3.0 * dt + 0.05 {
+                last_jump_ms = t0;
+            }
+        } else {
+            last_jump_ms = t;
+        }
+        if held {
+            last_jump_ms = t;
+        }
+        row.free = !held && (t - last_jump_ms) as f64 / 1000.0 > SETTLE_S;
+        prev = Some((t, ball));
+    }
+}
+
+fn kick_times(path: &Path) -> Vec<f64> {
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    json["kicks"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|k| k["t"].as_f64().unwrap())
+        .collect()
+}
+
+fn run_frames(log: &Path, config: &WorldConfig, window: TimeWindow) -> Vec<Frame> {
+    let records = open(
+        log,
+        OpenOptions {
+            window,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    frames(MessageStream::new(records), config).collect()
+}
+
+fn lerp(a: Obj, b: Obj, w: f64) -> Obj {
+    let dtheta = (b.theta - a.theta + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+        - std::f64::consts::PI;
+    Obj {
+        x: a.x + (b.x - a.x) * w,
+        y: a.y + (b.y - a.y) * w,
+        theta: a.theta + dtheta * w,
+        vx: a.vx + (b.vx - a.vx) * w,
+        vy: a.vy + (b.vy - a.vy) * w,
+    }
+}
+
+fn wrap(a: f64) -> f64 {
+    (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
+}
+
+#[derive(Debug, Default)]
+struct Rms {
+    sum: f64,
+    n: u64,
+}
+impl Rms {
+    fn add(&mut self, squared: f64) {
+        self.sum += squared;
+        self.n += 1;
+    }
+    fn value(&self) -> f64 {
+        (self.sum / self.n.max(1) as f64).sqrt()
+    }
+}
+
+#[derive(Debug, Default)]
+struct Accuracy {
+    ball_pos: Rms,
+    ball_vel: Rms,
+    ball_pos_all: Rms,
+    /// Velocity error at kick + 100 ms, per kick (m/s).
+    settle: Vec<f64>,
+    robot_pos: Rms,
+    robot_theta: Rms,
+    robot_missing: u64,
+}
+
+fn accuracy(frames: &[Frame], truth: &BTreeMap<i64, TruthRow>, kicks: &[f64]) -> Accuracy {
+    let mut acc = Accuracy::default();
+    let mut kick_iter = kicks.iter().peekable();
+    for frame in frames {
+        let t_ms_f = frame.log_time_ns as f64 / 1e6;
+        let Some((&t0, r0)) = truth.range(..=t_ms_f.floor() as i64).next_back() else {
+            continue;
+        };
+        let Some((&t1, r1)) = truth.range(t0 + 1..).next() else {
+            continue;
+        };
+        if t1 - t0 > 20 {
+            continue;
+        }
+        let w = (t_ms_f - t0 as f64) / (t1 - t0) as f64;
+        if let (Some(b0), Some(b1)) = (r0.ball, r1.ball) {
+            let b = lerp(b0, b1, w);
+            if let Some(ball) = &frame.ball {
+                let pos_err = (ball.pos.x - b.x).powi(2) + (ball.pos.y - b.y).powi(2);
+                let vel_err = (ball.vel.x - b.vx).powi(2) + (ball.vel.y - b.vy).powi(2);
+                acc.ball_pos_all.add(pos_err);
+                if r0.free && r1.free {
+                    acc.ball_pos.add(pos_err);
+                    acc.ball_vel.add(vel_err);
+                }
+                let t = frame.log_time_ns as f64 / 1e9;
+                while let Some(&&k) = kick_iter.peek() {
+                    if k + SETTLE_S > t + 0.5 / 60.0 {
+                        break;
+                    }
+                    kick_iter.next();
+                    if (t - (k + SETTLE_S)).abs() <= 0.5 / 60.0 + 1e-9 {
+                        acc.settle.push(vel_err.sqrt());
+                    }
+                }
+            }
+        }
+        for (key, a) in &r0.robots {
+            let Some(b) = r1.robots.get(key) else { continue };
+            let o = lerp(*a, *b, w);
+            match frame.robot(*key) {
+                Some(robot) => {
+                    acc.robot_pos
+                        .add((robot.pos.x - o.x).powi(2) + (robot.pos.y - o.y).powi(2));
+                    acc.robot_theta.add(wrap(robot.theta_rad - o.theta).powi(2));
+                }
+                None => acc.robot_missing += 1,
+            }
+        }
+    }
+    acc
+}
+
+fn report(name: &str, acc: &Accuracy) {
+    let settle_max = acc.settle.iter().copied().fold(0.0, f64::max);
+    let settle_mean = acc.settle.iter().sum::<f64>() / acc.settle.len().max(1) as f64;
+    eprintln!(
+        "{name}: ball pos RMSE {:.2} mm (free, n={}; all {:.2} mm), vel RMSE {:.3} m/s; \
+         vel error at kick+100 ms mean {:.3} max {:.3} m/s over {} kicks; robot pos RMSE {:.2} mm, \
+         theta RMSE {:.4} rad (n={}, missing {})",
+        acc.ball_pos.value() * 1000.0,
+        acc.ball_pos.n,
+        acc.ball_pos_all.value() * 1000.0,
+        acc.ball_vel.value(),
+        settle_mean,
+        settle_max,
+        acc.settle.len(),
+        acc.robot_pos.value() * 1000.0,
+        acc.robot_theta.value(),
+        acc.robot_pos.n,
+        acc.robot_missing,
+    );
+}
+
+fn vision_config() -> WorldConfig {
+    WorldConfig {
+        source: SourceChoice::Vision,
+        ..Default::default()
+    }
+}
+
+fn check(acc: &Accuracy) {
+    assert!(acc.ball_pos.n > 500, "too few free-ball frames: {}", acc.ball_pos.n);
+    assert!(acc.ball_pos.value() <= BALL_POS_RMSE_M);
+    assert!(acc.ball_vel.value() <= BALL_VEL_RMSE_MPS);
+    assert!(acc.robot_pos.value() <= ROBOT_POS_RMSE_M);
+    assert!(acc.robot_theta.value() <= ROBOT_THETA_RMSE_RAD);
+}
+
+#[test]
+fn vision_accuracy_short_6v6() {
+    let log = fixture("short-6v6.log");
+    let frames = run_frames(&log, &vision_config(), TimeWindow::default());
+    let truth = read_truth(&fixture("short-6v6.log.truth.csv.gz"));
+    let kicks = kick_times(&fixture("short-6v6.log.truth.json"));
+    let acc = accuracy(&frames, &truth, &kicks);
+    report("short-6v6", &acc);
+    check(&acc);
+    assert_eq!(acc.settle.len(), kicks.len());
+}
