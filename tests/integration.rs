@@ -5,5 +5,8 @@ mod common;
 #[path = "it_log.rs"]
 mod it_log;
 
+#[path = "it_mcap.rs"]
+mod it_mcap;
+
 #[path = "it_world.rs"]
 mod it_world;

@@ -91,8 +91,14 @@ pub(super) fn run(context: &Context, args: &ConvertArgs) -> anyhow::Result<Outco
         .map(|name| name.to_string_lossy().into_owned());
     let mut sink = match target {
         Target::Mcap => Sink::Mcap(Box::new(
-            McapWriter::new(out, &McapWriteOptions { source })
-                .with_context(|| format!("writing {}", args.output.display()))?,
+            McapWriter::new(
+                out,
+                &McapWriteOptions {
+                    source,
+                    ..McapWriteOptions::default()
+                },
+            )
+            .with_context(|| format!("writing {}", args.output.display()))?,
         )),
         Target::Log | Target::LogGz => Sink::Log(LogWriter::new(
             out,

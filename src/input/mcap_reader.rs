@@ -636,10 +636,10 @@ impl McapRecords {
             return Err(LogError::McapBadMagic { found });
         }
         // A file that does not end with the magic has no footer, hence no summary.
-        let summary = match mcap::Summary::read(&data) {
-            _ if !data.ends_with(MAGIC) => None,
-            Ok(summary) => summary,
-            Err(error) => {
+        let summary = match data.ends_with(MAGIC).then(|| mcap::Summary::read(&data)) {
+            None => None,
+            Some(Ok(summary)) => summary,
+            Some(Err(error)) => {
                 diagnostics.warn(
                     WarningKind::Assumption,
                     None,

@@ -40,10 +40,27 @@ pub enum McapWriteError {
 }
 
 /// Options of an [`McapWriter`].
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct McapWriteOptions {
     /// The file the records come from, stored in a `source` metadata record.
     pub source: Option<String>,
+    /// Chunk compression (default zstd; `None` writes uncompressed chunks).
+    pub compression: Option<mcap::Compression>,
+    /// Uncompressed bytes per chunk (`None`: the `mcap` crate's default).
+    pub chunk_size: Option<u64>,
+    /// Write messages into chunks (default); without, they sit at the top level.
+    pub use_chunks: bool,
+}
+
+impl Default for McapWriteOptions {
+    fn default() -> Self {
+        McapWriteOptions {
+            source: None,
+            compression: Some(mcap::Compression::Zstd),
+            chunk_size: None,
+            use_chunks: true,
+        }
+    }
 }
 
 /// What one channel is keyed by.
@@ -111,8 +128,13 @@ impl<W: Write + Seek> McapWriter<W> {
     /// Starts an MCAP file: header, and the `source` metadata when given.
     pub fn new(inner: W, options: &McapWriteOptions) -> Result<Self, McapWriteError> {
         let pool = DescriptorPool::decode(DESCRIPTOR_SET)?;
-        let mut writer = mcap::WriteOptions::new()
-            .compression(Some(mcap::Compression::Zstd))
+        let mut write_options = mcap::WriteOptions::new()
+            .compression(options.compression)
+            .use_chunks(options.use_chunks);
+        if options.chunk_size.is_some() {
+            write_options = write_options.chunk_size(options.chunk_size);
+        }
+        let mut writer = write_options
             .library(format!(
                 "ssl-skills/{} (mcap-rust/{})",
                 env!("CARGO_PKG_VERSION"),
