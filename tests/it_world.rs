@@ -73,7 +73,11 @@ fn read_truth(path: &Path) -> BTreeMap<i64, TruthRow> {
         if f[1] == "ball" {
             row.ball = Some(obj);
         } else {
-            let team = if f[2] == "yellow" { Team::Yellow } else { Team::Blue };
+            let team = if f[2] == "yellow" {
+                Team::Yellow
+            } else {
+                Team::Blue
+            };
             let id = f[3].parse().unwrap();
             row.robots.insert(RobotKey { team, id }, obj);
         }
@@ -217,7 +221,9 @@ fn accuracy(frames: &[Frame], truth: &BTreeMap<i64, TruthRow>, kicks: &[f64]) ->
             }
         }
         for (key, a) in &r0.robots {
-            let Some(b) = r1.robots.get(key) else { continue };
+            let Some(b) = r1.robots.get(key) else {
+                continue;
+            };
             let o = lerp(*a, *b, w);
             match frame.robot(*key) {
                 Some(robot) => {
@@ -261,7 +267,11 @@ fn vision_config() -> WorldConfig {
 }
 
 fn check(acc: &Accuracy) {
-    assert!(acc.ball_pos.n > 500, "too few free-ball frames: {}", acc.ball_pos.n);
+    assert!(
+        acc.ball_pos.n > 500,
+        "too few free-ball frames: {}",
+        acc.ball_pos.n
+    );
     assert!(acc.ball_pos.value() <= BALL_POS_RMSE_M);
     assert!(acc.ball_vel.value() <= BALL_VEL_RMSE_MPS);
     assert!(acc.robot_pos.value() <= ROBOT_POS_RMSE_M);

@@ -9,8 +9,9 @@
 //! ```
 //!
 //! Frame `k` is at receive time `T_k = first message + k / rate` and is built once every
-//! sample captured up to `T_k` has arrived (the source's watermark has passed it), so frames
-//! trail the input by the reorder window and never use later measurements. Across a recording
+//! sample it needs has arrived (the source's watermark has passed it), so frames trail the
+//! input by the reorder window (plus the robot fit window on the vision path). The ball
+//! never uses measurements after the frame time; robots use those within the fit window. Across a recording
 //! gap (no message for [`RECORDING_GAP_S`]) no frames are made. Frames wait (at most
 //! [`WorldConfig::geometry_wait_s`]) for the first geometry packet; without one they get the
 //! standard field of the division the robot count suggests, with a warning.
@@ -262,11 +263,11 @@ impl FrameBuilder {
                 newest.max(now_s - MAX_SOURCE_DELAY_S)
             }
             Some(ActiveSource::Vision) => {
-                let window = self.config.reorder_window_s;
+                let window = self.config.reorder_window_s + self.config.robot.fit_half_window_s;
                 let newest = self
                     .vision
                     .as_ref()
-                    .map_or(f64::NEG_INFINITY, VisionWorld::watermark);
+                    .map_or(f64::NEG_INFINITY, VisionWorld::frame_watermark);
                 newest.max(now_s - window - MAX_SOURCE_DELAY_S)
             }
         }

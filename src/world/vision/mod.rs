@@ -7,13 +7,18 @@
 //! dropped and counted, as are repeated packets of a camera and detections with a NaN
 //! confidence or position. Robots are updated before the ball of each packet, so the ball
 //! filter knows which balls are near a robot.
+//!
+//! Robot detections are processed as soon as the reorder buffer releases them (up to the
+//! watermark, ahead of the frame being built), so the robot filter can fit around the frame
+//! time; ball detections then wait in time order and reach the (causal) ball filter only up to
+//! the frame time.
 
 pub mod ball_filter;
 pub mod kalman;
 pub mod robot_filter;
 
 use std::cmp::{Ordering, Reverse};
-use std::collections::{BTreeMap, BinaryHeap};
+use std::collections::{BTreeMap, BinaryHeap, VecDeque};
 
 use nalgebra::Vector2;
 use serde::Serialize;
@@ -90,6 +95,8 @@ pub struct VisionWorld {
     camera_last: BTreeMap<u32, f64>,
     clock: ClockSync,
     ball: BallFilter,
+    /// Ball detections released by the reorder buffer, in time order, not yet filtered.
+    ball_queue: VecDeque<BallMeasurement>,
     robots: BTreeMap<RobotKey, RobotTrack>,
     most_robots_per_team: usize,
     stats: VisionStats,
@@ -117,6 +124,7 @@ impl VisionWorld {
             camera_last: BTreeMap::new(),
             clock: ClockSync::default(),
             ball: BallFilter::new(ball),
+            ball_queue: VecDeque::new(),
             robots: BTreeMap::new(),
             most_robots_per_team: 0,
             stats: VisionStats::default(),
@@ -221,6 +229,11 @@ impl VisionWorld {
         self.newest_capture - self.reorder_window_s
     }
 
+    /// Frames up to this world time can be built: the robot fit around them is complete.
+    pub fn frame_watermark(&self) -> f64 {
+        self.watermark() - self.robot_config.fit_half_window_s
+    }
+
     /// Feeds the filters every buffered packet captured at or before `t`.
     fn advance(&mut self, t: f64) {
         while self.heap.peek().is_some_and(|p| p.0.t <= t) {
@@ -264,7 +277,7 @@ impl VisionWorld {
                 !r.timed_out(packet.t, &self.robot_config)
                     && (r.pos() - pos).norm_squared() < self.near_robot_m * self.near_robot_m
             });
-            self.ball.update(BallMeasurement {
+            self.ball_queue.push_back(BallMeasurement {
                 t: packet.t,
                 pos,
                 near_robot,
@@ -275,9 +288,17 @@ impl VisionWorld {
     /// The state at world time `t` (non-decreasing between calls), after feeding the filters
     /// every packet captured up to `t`.
     pub fn state_at(&mut self, t: f64) -> (Option<BallState>, Vec<RobotState>) {
-        self.advance(t);
+        self.advance(self.watermark().max(t));
+        while let Some(m) = self.ball_queue.front().filter(|m| m.t <= t).copied() {
+            self.ball_queue.pop_front();
+            self.ball.update(m);
+        }
         let config = &self.robot_config;
-        self.robots.retain(|_, track| !track.timed_out(t, config));
+        let keep_from = t - config.fit_half_window_s.max(config.visible_within_s);
+        self.robots.retain(|_, track| {
+            track.forget_before(keep_from);
+            !track.timed_out(t, config)
+        });
         let robots = self
             .robots
             .iter()

@@ -5,8 +5,17 @@
 //! Detections of the same robot by overlapping cameras are independent measurements at their
 //! own capture times and are applied in time order, which merges them. A detection far from
 //! the prediction (a robot put back on the field, an id swap) restarts the track.
+//!
+//! The Kalman filter gates and associates; the state reported at a frame is a local quadratic
+//! least-squares fit to the detections within ±[`RobotFilterConfig::fit_half_window_s`] of
+//! the frame time (a fixed-lag smoother: the frames trail the input by the reorder window
+//! anyway, so detections after the frame time are there). It has neither the lag of a causal
+//! filter nor its noise; where too few detections surround the frame, the Kalman state is
+//! used.
 
-use nalgebra::Vector2;
+use std::collections::VecDeque;
+
+use nalgebra::{Matrix3, Vector2, Vector3};
 use serde::{Deserialize, Serialize};
 
 use super::kalman::AxisCov;
@@ -18,6 +27,12 @@ use crate::world::units::wrap_angle;
 pub const INITIAL_SPEED_SIGMA_MPS: f64 = 3.0;
 /// Initial angular velocity standard deviation (rad/s) of a new track: turn rate ≤ 10 rad/s.
 pub const INITIAL_TURN_SIGMA_RADPS: f64 = 10.0;
+
+/// A local fit needs this many detections, at least one on each side of the frame time.
+pub const MIN_FIT_POINTS: usize = 5;
+
+/// A local fit: position, velocity and, when every point had one, heading and turn rate.
+type LocalFit = (Vector2<f64>, Vector2<f64>, Option<(f64, f64)>);
 
 /// Robot filter settings.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -43,6 +58,10 @@ pub struct RobotFilterConfig {
     pub timeout_s: f64,
     /// A robot measured within this long (s) before a frame is `visible`. Default 0.05.
     pub visible_within_s: f64,
+    /// Half width (s) of the local fit window around each frame. Default 0.1, tuned on the
+    /// reference logs (±50 ms: 2.6 mm / 0.012 rad; ±100 ms: 1.8 mm / 0.0085 rad; wider
+    /// windows smooth away accelerations). Frames wait this much longer for their detections.
+    pub fit_half_window_s: f64,
 }
 
 impl Default for RobotFilterConfig {
@@ -55,6 +74,7 @@ impl Default for RobotFilterConfig {
             reset_distance_m: 0.5,
             timeout_s: 0.5,
             visible_within_s: 0.05,
+            fit_half_window_s: 0.1,
         }
     }
 }
@@ -69,7 +89,7 @@ pub struct RobotMeasurement {
 }
 
 /// The filter state of one robot.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct RobotTrack {
     t: f64,
     pos: Vector2<f64>,
@@ -80,6 +100,8 @@ pub struct RobotTrack {
     theta_cov: AxisCov,
     has_theta: bool,
     last_seen: f64,
+    /// Recent detections: time, position, heading unwrapped to be continuous (NaN if none).
+    history: VecDeque<(f64, Vector2<f64>, f64)>,
 }
 
 impl RobotTrack {
@@ -101,6 +123,7 @@ impl RobotTrack {
             ),
             has_theta: m.theta_rad.is_some(),
             last_seen: m.t,
+            history: VecDeque::from([(m.t, m.pos, m.theta_rad.unwrap_or(f64::NAN))]),
         }
     }
 
@@ -156,20 +179,89 @@ impl RobotTrack {
         self.theta_cov = theta_cov;
         self.t = m.t;
         self.last_seen = m.t;
+        let unwrapped = match (m.theta_rad, self.history.back()) {
+            (Some(theta), Some(&(_, _, last))) if last.is_finite() => {
+                last + wrap_angle(theta - last)
+            }
+            (Some(theta), _) => theta,
+            (None, _) => f64::NAN,
+        };
+        self.history.push_back((m.t, m.pos, unwrapped));
         true
     }
 
-    /// The robot's state at world time `t` (at or after the last detection).
+    /// Forgets detections before `t`.
+    pub fn forget_before(&mut self, t: f64) {
+        while self.history.front().is_some_and(|p| p.0 < t) {
+            self.history.pop_front();
+        }
+    }
+
+    /// The local quadratic fit at `t`: position, velocity and, when every point has one,
+    /// heading and angular velocity.
+    fn fit(&self, t: f64, half_window: f64) -> Option<LocalFit> {
+        let points = || {
+            self.history
+                .iter()
+                .filter(move |p| (p.0 - t).abs() <= half_window)
+        };
+        let (mut before, mut after, mut n) = (false, false, 0);
+        let mut m = Matrix3::zeros();
+        let (mut bx, mut by, mut bt) = (Vector3::zeros(), Vector3::zeros(), Vector3::zeros());
+        let mut all_theta = true;
+        for &(ti, pos, theta) in points() {
+            let tau = ti - t;
+            before |= tau <= 0.0;
+            after |= tau >= 0.0;
+            n += 1;
+            let basis = Vector3::new(1.0, tau, tau * tau);
+            m += basis * basis.transpose();
+            bx += basis * pos.x;
+            by += basis * pos.y;
+            if theta.is_finite() {
+                bt += basis * theta;
+            } else {
+                all_theta = false;
+            }
+        }
+        if n < MIN_FIT_POINTS || !before || !after {
+            return None;
+        }
+        let inverse = m.try_inverse()?;
+        let (cx, cy) = (inverse * bx, inverse * by);
+        let pos = Vector2::new(cx[0], cy[0]);
+        let vel = Vector2::new(cx[1], cy[1]);
+        let theta = all_theta.then(|| {
+            let ct = inverse * bt;
+            (wrap_angle(ct[0]), ct[1])
+        });
+        Some((pos, vel, theta))
+    }
+
+    /// The robot's state at world time `t`: the local fit, or else the Kalman state
+    /// extrapolated to `t`.
     pub fn state_at(&self, key: RobotKey, t: f64, config: &RobotFilterConfig) -> RobotState {
-        let dt = (t - self.t).max(0.0);
-        RobotState {
+        let dt = t - self.t;
+        let mut state = RobotState {
             key,
             pos: self.pos + self.vel * dt,
             theta_rad: wrap_angle(self.theta + self.omega * dt),
             vel: self.vel,
             omega_radps: self.omega,
-            visible: t - self.last_seen <= config.visible_within_s,
+            visible: self
+                .history
+                .iter()
+                .any(|p| p.0 <= t && t - p.0 <= config.visible_within_s),
+        };
+        if let Some((pos, vel, theta)) = self.fit(t, config.fit_half_window_s) {
+            state.pos = pos;
+            state.vel = vel;
+            if let Some((theta, omega)) = theta {
+                state.theta_rad = theta;
+                state.omega_radps = omega;
+            }
         }
+        state
     }
 }
 
@@ -214,7 +306,10 @@ mod tests {
             };
             assert!(track.update(&m, &config));
             if i > 60 {
-                let state = track.state_at(KEY, t, &config);
+                // The frame 0.1 s back has detections on both sides: the local fit.
+                let t_frame = t - 0.1;
+                let (pos, theta) = truth(t_frame);
+                let state = track.state_at(KEY, t_frame, &config);
                 worst.0 = worst.0.max((state.pos - pos).norm());
                 worst.1 = worst.1.max(wrap_angle(state.theta_rad - theta).abs());
                 assert!((state.vel - Vector2::new(1.0, -0.5)).norm() < 0.1);
