@@ -7,6 +7,7 @@ pub mod log_index;
 pub mod log_reader;
 pub mod log_writer;
 pub mod mcap_reader;
+mod mcap_scan;
 pub mod mcap_writer;
 pub mod message;
 pub mod source;
