@@ -1,0 +1,128 @@
+//! [`EventConfig`]: every threshold of the event detectors, with its default and where the
+//! default comes from (`../shared/reference/detection-practice.md` names the code paths).
+
+use serde::{Deserialize, Serialize};
+
+use super::kinematics::BallRoll;
+
+/// Thresholds of touch, kick, possession and pass detection.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct EventConfig {
+    /// A robot touches the ball when its centre comes within this distance (m) of the ball's
+    /// path during the last frame. Default 0.1215 = robot radius 0.09 + ball radius 0.0215 +
+    /// 0.01 (TIGERs `BotLastTouchedBallCalculator`).
+    pub touch_distance_m: f64,
+    /// Half the width (m) of the dribbler bar: the ball is on the dribbler only within this
+    /// lateral offset (plus the ball radius) in the robot's frame. Default 0.035 (ER-Force
+    /// `dribbler_width` 0.07).
+    pub dribbler_half_width_m: f64,
+    /// A robot gains the ball when the ball, on its dribbler, is within robot radius + ball
+    /// radius + this margin (m) of its centre: the ball touches the robot's front. Default
+    /// 0.005 (ER-Force `hasBall`: vision position error 5 mm).
+    pub hold_gain_margin_m: f64,
+    /// ... and keeps it while it stays within robot radius + ball radius + this (m). Default
+    /// 0.03 (ER-Force `ballowner` hysteresis 0.03 m).
+    pub hold_keep_margin_m: f64,
+    /// A kick is a rise of the ball speed by more than this (m/s) over [`Self::kick_window_s`].
+    /// Default 1.0 (TIGERs `EarlyKickDetector`: velocity jump > 1000 mm/s).
+    pub kick_speed_jump_mps: f64,
+    /// The window (s) over which the speed rise is measured. Default 0.05 (3 frames at 60 Hz,
+    /// TIGERs `EarlyKickDetector` works on 3 samples).
+    pub kick_window_s: f64,
+    /// The ball must then move faster than this (m/s). Default 1.0 (TIGERs `OngoingPassCalc`
+    /// ignores kicks < 0.7 m/s; the rules' slowest pass is faster).
+    pub kick_min_speed_mps: f64,
+    /// Speeds above this (m/s) are measurement errors, not kicks. Default 10 (TIGERs drops
+    /// samples above 10 m/s; the rules cap kicks at 6.5 m/s).
+    pub kick_max_speed_mps: f64,
+    /// The kicker: the ball's backward path must pass within this distance (m) of the robot's
+    /// centre. Default 0.15 (TIGERs `EarlyKickDetector` needs a bot within 150 mm).
+    pub kicker_distance_m: f64,
+    /// ... with the kick direction within this angle (rad) of the robot's heading. Default 45°
+    /// (TIGERs `DirectionValidator`).
+    pub kick_heading_tolerance_rad: f64,
+    /// How far back (m) along the ball's path the kicker is searched. Default 0.6: a 6.5 m/s
+    /// kick travels 0.33 m in the 50 ms the speed rise takes to show, plus margin.
+    pub kicker_search_m: f64,
+    /// Two kicks closer than this (s) are one. Default 0.1 (TIGERs: kicks ≥ 0.1 s apart).
+    pub kick_refractory_s: f64,
+    /// The shot test widens the goal mouth by this much (m) on each side. Default 0.12 (TIGERs
+    /// `ShotDetection`: goal line widened by 120 mm).
+    pub shot_goal_margin_m: f64,
+    /// Intended receiver: the teammate closest to the kick line among those ahead of the kicker
+    /// that can put their body on the line before the ball passes there, moving at most this
+    /// fast (m/s) … Default 3.0 (TIGERs' motion limits for an unknown team).
+    pub receiver_max_speed_mps: f64,
+    /// ... with at most this acceleration (m/s²). Default 3.0 (same source).
+    pub receiver_max_accel_mps2: f64,
+    /// Ball deceleration while sliding (m/s², positive), used to time the ball along the kick
+    /// line. Default 3.0 (TIGERs `DIV_A` straight two-phase model, acc_slide −3).
+    pub ball_slide_decel_mps2: f64,
+    /// ... while rolling. Default 0.26 (acc_roll −0.26).
+    pub ball_roll_decel_mps2: f64,
+    /// ... switching when the speed falls below this fraction of the kick speed. Default 0.64.
+    pub ball_switch_ratio: f64,
+    /// A ball slower than this (m/s) is at rest. Default 0.1 (TIGERs pass end: |v| < 0.1 m/s).
+    pub ball_rest_speed_mps: f64,
+    /// A kicked ball resting untouched this long (s) ends the pass as `stopped`. Default 1.5
+    /// (TIGERs possession: NO_ONE after 1.5 s far from everybody).
+    pub rest_timeout_s: f64,
+    /// Another robot takes the ball from a possessor that still holds it only when the ball is
+    /// closer to its dribbler by this margin (m). Default 0.01 (ER-Force `hasBall` side
+    /// hysteresis: twice the position error of 5 mm).
+    pub takeover_margin_m: f64,
+    /// Team possession (CMDragons TDP lineage, TIGERs `BallPossessionCalc`): a team is near
+    /// when its closest robot is within `robot radius + ball radius + team_near_gap_m`.
+    /// Default 0.04.
+    pub team_near_gap_m: f64,
+    /// ... far beyond `+ team_far_gap_m`. Default 0.08.
+    pub team_far_gap_m: f64,
+    /// Near this long (s) gives the team the ball. Default 0.1.
+    pub team_near_time_s: f64,
+    /// Both teams far this long (s) gives nobody the ball. Default 1.5.
+    pub team_far_time_s: f64,
+}
+
+impl EventConfig {
+    /// The ball model these settings describe.
+    pub fn ball_roll(&self) -> BallRoll {
+        BallRoll {
+            slide_decel_mps2: self.ball_slide_decel_mps2,
+            roll_decel_mps2: self.ball_roll_decel_mps2,
+            switch_ratio: self.ball_switch_ratio,
+        }
+    }
+}
+
+impl Default for EventConfig {
+    fn default() -> Self {
+        EventConfig {
+            touch_distance_m: 0.1215,
+            dribbler_half_width_m: 0.035,
+            hold_gain_margin_m: 0.005,
+            hold_keep_margin_m: 0.03,
+            kick_speed_jump_mps: 1.0,
+            kick_window_s: 0.05,
+            kick_min_speed_mps: 1.0,
+            kick_max_speed_mps: 10.0,
+            kicker_distance_m: 0.15,
+            kick_heading_tolerance_rad: 45f64.to_radians(),
+            kicker_search_m: 0.6,
+            kick_refractory_s: 0.1,
+            shot_goal_margin_m: 0.12,
+            receiver_max_speed_mps: 3.0,
+            receiver_max_accel_mps2: 3.0,
+            ball_slide_decel_mps2: 3.0,
+            ball_roll_decel_mps2: 0.26,
+            ball_switch_ratio: 0.64,
+            ball_rest_speed_mps: 0.1,
+            rest_timeout_s: 1.5,
+            takeover_margin_m: 0.01,
+            team_near_gap_m: 0.04,
+            team_far_gap_m: 0.08,
+            team_near_time_s: 0.1,
+            team_far_time_s: 1.5,
+        }
+    }
+}

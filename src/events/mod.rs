@@ -1,0 +1,18 @@
+//! Events: touches, kicks with the ball's path and outcome (passes, shots, clears), and
+//! per-robot possession segments, found in [`Frame`](crate::world::Frame)s. Only while the
+//! game runs: a stoppage ends whatever is open. Definitions and thresholds are in
+//! `docs/labels.md` and [`EventConfig`].
+
+pub mod config;
+pub mod contact;
+pub mod detector;
+pub mod field;
+pub mod kinematics;
+pub mod team_possession;
+pub mod types;
+
+pub use config::EventConfig;
+pub use detector::EventDetector;
+pub use types::{
+    Event, Kick, KickOutcome, KickTarget, Possession, PossessionEnd, PossessionStart, Touch,
+};

@@ -1,0 +1,258 @@
+//! Pass and shot evaluation E(p_t) ∈ [0, 1]: the paper's "open angle, opponent interception
+//! time, and pass/shoot distance, which combine to create a probability of succeeding".
+//!
+//! E = open × no-interception × distance, where
+//! - **open**: for a pass, the fraction of the receiver's catch window (its body width seen from
+//!   the ball) not shadowed by opponents between; for a shot, the widest open part of the goal
+//!   mouth, `min(open angle / open_angle_full_rad, 1)` (TIGERs `AngleRangeRater`);
+//! - **no-interception**: the product over opponents of `σ(margin)`, where margin is the time
+//!   by which the ball beats the opponent to the best point of the path (the opponent reacts,
+//!   then accelerates from rest; the ball follows the two-phase model) and σ a logistic of width
+//!   `intercept_margin_width_s` (Thunderbots `ratePass`);
+//! - **distance**: `1 − σ(d; distance_half_m, distance_width_m)`, longer passes are harder.
+//!
+//! No I/O: the online executor calls the same functions.
+
+use nalgebra::Vector2;
+
+use super::config::LabelConfig;
+use crate::events::kinematics::{BallRoll, robot_travel_s};
+use crate::world::{Frame, RobotKey};
+
+/// The speed (m/s) a shot is assumed to be kicked at: the league's 6.5 m/s limit, less a
+/// margin for accuracy.
+const SHOT_SPEED_MPS: f64 = 6.0;
+/// Sampling step (m) along a path when looking for the best interception point.
+const PATH_STEP_M: f64 = 0.05;
+/// The ball model used to time passes (TIGERs `DIV_A` straight two-phase constants).
+const BALL: BallRoll = BallRoll {
+    slide_decel_mps2: 3.0,
+    roll_decel_mps2: 0.26,
+    switch_ratio: 0.64,
+};
+
+/// `1 / (1 + exp((8 / width)(offset − x)))`: rises from 0.018 to 0.982 over `width` around
+/// `offset` (the Thunderbots convention).
+fn sigmoid(x: f64, offset: f64, width: f64) -> f64 {
+    1.0 / (1.0 + (8.0 / width * (offset - x)).exp())
+}
+
+/// Where the ball is, or the passer when the frame has no ball.
+fn origin(world: &Frame, from: RobotKey) -> Option<Vector2<f64>> {
+    world
+        .ball
+        .map(|b| b.pos)
+        .or_else(|| world.robot(from).map(|r| r.pos))
+}
+
+/// E for a pass from `from` (the robot with the ball) to the point `to`.
+pub fn evaluate_pass(world: &Frame, from: RobotKey, to: Vector2<f64>, config: &LabelConfig) -> f64 {
+    let Some(start) = origin(world, from) else {
+        return 0.0;
+    };
+    let radius = world.geometry.max_robot_radius_m;
+    let Some(direction) = (to - start).try_normalize(1e-9) else {
+        return 0.0;
+    };
+    let side = Vector2::new(-direction.y, direction.x) * radius;
+    let open = open_fraction(world, from, start, to - side, to + side);
+    let intercept = no_interception(world, from, start, to, config.pass_speed_mps, config);
+    open * intercept * distance_factor((to - start).norm(), config)
+}
+
+/// E for a shot from `from` at the goal whose x has sign `goal_sign` (+1 or −1).
+pub fn evaluate_shot(world: &Frame, from: RobotKey, goal_sign: f64, config: &LabelConfig) -> f64 {
+    let Some(start) = origin(world, from) else {
+        return 0.0;
+    };
+    let g = &world.geometry;
+    let x = goal_sign * g.field_length_m / 2.0;
+    let half = g.goal_width_m / 2.0 - g.ball_radius_m;
+    let (a, b) = (Vector2::new(x, -half), Vector2::new(x, half));
+    let open_angle = open_angle(world, from, start, a, b);
+    let open = (open_angle / config.open_angle_full_rad).min(1.0);
+    let centre = Vector2::new(x, 0.0);
+    let intercept = no_interception(world, from, start, centre, SHOT_SPEED_MPS, config);
+    open * intercept * distance_factor((centre - start).norm(), config)
+}
+
+fn distance_factor(distance: f64, config: &LabelConfig) -> f64 {
+    1.0 - sigmoid(distance, config.distance_half_m, config.distance_width_m)
+}
+
+/// The widest angle (rad) of the window `a`–`b` seen from `start` that no opponent shadows.
+fn open_angle(world: &Frame, from: RobotKey, start: Vector2<f64>, a: Vector2<f64>, b: Vector2<f64>) -> f64 {
+    let angle_of = |p: Vector2<f64>| (p.y - start.y).atan2(p.x - start.x);
+    let mid = angle_of((a + b) / 2.0);
+    // Angles relative to the window's middle, so the window never wraps around ±π.
+    let rel = |angle: f64| (angle - mid + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+    let (mut lo, mut hi) = (rel(angle_of(a)), rel(angle_of(b)));
+    if lo > hi {
+        std::mem::swap(&mut lo, &mut hi);
+    }
+    let window_distance = ((a + b) / 2.0 - start).norm();
+    let blocker_radius = world.geometry.max_robot_radius_m + world.geometry.ball_radius_m;
+    let mut shadows: Vec<(f64, f64)> = world
+        .team(from.team.opponent())
+        .filter_map(|r| {
+            let d = (r.pos - start).norm();
+            if d >= window_distance || d <= blocker_radius {
+                return (d <= blocker_radius).then_some((lo, hi));
+            }
+            let half = (blocker_radius / d).asin();
+            let centre = rel(angle_of(r.pos));
+            Some((centre - half, centre + half))
+        })
+        .collect();
+    shadows.sort_by(|x, y| x.0.total_cmp(&y.0));
+    let mut widest = 0.0f64;
+    let mut cursor = lo;
+    for (s, e) in shadows {
+        if s > cursor {
+            widest = widest.max(s.min(hi) - cursor);
+        }
+        cursor = cursor.max(e);
+        if cursor >= hi {
+            break;
+        }
+    }
+    widest.max(hi - cursor).max(0.0)
+}
+
+/// The fraction of the window `a`–`b` seen from `start` that stays open.
+fn open_fraction(world: &Frame, from: RobotKey, start: Vector2<f64>, a: Vector2<f64>, b: Vector2<f64>) -> f64 {
+    let full = open_angle_unblocked(start, a, b);
+    if full <= 0.0 {
+        return 0.0;
+    }
+    (open_angle(world, from, start, a, b) / full).clamp(0.0, 1.0)
+}
+
+fn open_angle_unblocked(start: Vector2<f64>, a: Vector2<f64>, b: Vector2<f64>) -> f64 {
+    let (u, v) = (a - start, b - start);
+    u.angle(&v)
+}
+
+/// The probability that no opponent reaches the path `start`–`to` before the ball.
+fn no_interception(
+    world: &Frame,
+    from: RobotKey,
+    start: Vector2<f64>,
+    to: Vector2<f64>,
+    speed: f64,
+    config: &LabelConfig,
+) -> f64 {
+    let length = (to - start).norm();
+    let Some(direction) = (to - start).try_normalize(1e-9) else {
+        return 1.0;
+    };
+    let reach = world.geometry.max_robot_radius_m + world.geometry.ball_radius_m;
+    let steps = (length / PATH_STEP_M).ceil().max(1.0) as usize;
+    world
+        .team(from.team.opponent())
+        .map(|opponent| {
+            let margin = (0..=steps)
+                .map(|i| {
+                    let s = length * i as f64 / steps as f64;
+                    let point = start + direction * s;
+                    let ball_s = BALL.travel_s(speed, s);
+                    let robot_s = config.intercept_reaction_s
+                        + robot_travel_s(
+                            (opponent.pos - point).norm() - reach,
+                            config.intercept_max_speed_mps,
+                            config.intercept_max_accel_mps2,
+                        );
+                    robot_s - ball_s
+                })
+                .fold(f64::INFINITY, f64::min);
+            sigmoid(margin, 0.0, config.intercept_margin_width_s)
+        })
+        .product()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::world::{BallState, RefereeState, RobotState, Team, geometry::Division};
+
+    fn robot(team: Team, id: u32, x: f64, y: f64) -> RobotState {
+        RobotState {
+            key: RobotKey { team, id },
+            pos: Vector2::new(x, y),
+            theta_rad: 0.0,
+            vel: Vector2::zeros(),
+            omega_radps: 0.0,
+            visible: true,
+        }
+    }
+
+    fn world(robots: Vec<RobotState>) -> Frame {
+        let mut robots = robots;
+        robots.sort_by_key(|r| r.key);
+        Frame {
+            log_time_ns: 0,
+            t_s: 0.0,
+            ball: Some(BallState {
+                pos: Vector2::new(0.11, 0.0),
+                vel: Vector2::zeros(),
+                height_m: None,
+                visible: true,
+            }),
+            robots,
+            referee: RefereeState::default(),
+            geometry: Division::A.geometry(),
+        }
+    }
+
+    const PASSER: RobotKey = RobotKey { team: Team::Yellow, id: 1 };
+
+    #[test]
+    fn an_open_short_pass_is_likely() {
+        let config = LabelConfig::default();
+        let w = world(vec![robot(Team::Yellow, 1, 0.0, 0.0), robot(Team::Blue, 5, 0.0, 4.0)]);
+        let e = evaluate_pass(&w, PASSER, Vector2::new(3.0, 0.0), &config);
+        assert!(e > 0.9, "{e}");
+    }
+
+    #[test]
+    fn an_opponent_closer_to_the_line_lowers_it() {
+        let config = LabelConfig::default();
+        let to = Vector2::new(3.0, 0.0);
+        let at = |y: f64| {
+            let w = world(vec![robot(Team::Yellow, 1, 0.0, 0.0), robot(Team::Blue, 5, 1.5, y)]);
+            evaluate_pass(&w, PASSER, to, &config)
+        };
+        let (far, mid, near, on) = (at(2.0), at(1.0), at(0.5), at(0.0));
+        assert!(far > mid && mid > near && near > on, "{far} {mid} {near} {on}");
+        assert!(on < 0.05, "an opponent on the line blocks the pass: {on}");
+    }
+
+    #[test]
+    fn a_longer_pass_lowers_it() {
+        let config = LabelConfig::default();
+        let w = world(vec![robot(Team::Yellow, 1, 0.0, 0.0), robot(Team::Blue, 5, 2.0, 2.5)]);
+        let short = evaluate_pass(&w, PASSER, Vector2::new(2.0, 0.0), &config);
+        let long = evaluate_pass(&w, PASSER, Vector2::new(5.0, 0.0), &config);
+        let longer = evaluate_pass(&w, PASSER, Vector2::new(8.0, 0.0), &config);
+        assert!(short > long && long > longer, "{short} {long} {longer}");
+    }
+
+    #[test]
+    fn an_open_goal_raises_a_shot() {
+        let config = LabelConfig::default();
+        let mut shooter = robot(Team::Yellow, 1, 3.0, 0.0);
+        shooter.theta_rad = 0.0;
+        let keeper = robot(Team::Blue, 0, 5.8, 0.0);
+        let guarded = world(vec![shooter, keeper]);
+        let mut open = world(vec![shooter]);
+        for w in [&mut open] {
+            w.ball.as_mut().unwrap().pos = Vector2::new(3.11, 0.0);
+        }
+        let mut guarded = guarded;
+        guarded.ball.as_mut().unwrap().pos = Vector2::new(3.11, 0.0);
+        let e_guarded = evaluate_shot(&guarded, PASSER, 1.0, &config);
+        let e_open = evaluate_shot(&open, PASSER, 1.0, &config);
+        assert!(e_open > e_guarded, "{e_open} {e_guarded}");
+        assert!(e_open > 0.9, "{e_open}");
+    }
+}

@@ -1,0 +1,74 @@
+//! The paper's predicates (§3.1): alignment A (eq. 1) and possession threat P (eq. 2). Pure
+//! geometry, no I/O: the offline labeller and the online executor share them.
+
+use nalgebra::Vector2;
+
+/// Alignment A (eq. 1): the robot faces the ball and the target, and the ball is close.
+///
+/// The paper writes `φ̂ · (p_t − p_ρ)̂ < ε_a` with φ the direction from the robot to the ball;
+/// its text says the robot is aligned "by less than cos⁻¹(ε_a)", so the intended test is that
+/// the two directions agree: the dot product is *greater* than ε_a. That is what we implement.
+pub fn aligned(
+    robot: Vector2<f64>,
+    ball: Vector2<f64>,
+    target: Vector2<f64>,
+    epsilon_a: f64,
+    epsilon_d_m: f64,
+) -> bool {
+    let to_ball = ball - robot;
+    let to_target = target - robot;
+    let (Some(phi), Some(goal)) = (
+        to_ball.try_normalize(1e-9),
+        to_target.try_normalize(1e-9),
+    ) else {
+        return false;
+    };
+    phi.dot(&goal) > epsilon_a && to_ball.norm() < epsilon_d_m
+}
+
+/// Possession threat P (eq. 2): `d_ρ + d_ρ·M_enter > d_T ∨ d_T < M_exit`, with d_ρ the
+/// possessor's and d_T the closest opponent's distance to the ball.
+pub fn possession_threat(d_rho_m: f64, d_t_m: f64, m_enter: f64, m_exit_m: f64) -> bool {
+    d_rho_m + d_rho_m * m_enter > d_t_m || d_t_m < m_exit_m
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn v(x: f64, y: f64) -> Vector2<f64> {
+        Vector2::new(x, y)
+    }
+
+    #[test]
+    fn alignment_on_each_side_of_its_boundaries() {
+        let eps_a = 0.2f64.cos();
+        let ball = v(0.1, 0.0);
+        // Target straight ahead: aligned.
+        assert!(aligned(v(0.0, 0.0), ball, v(3.0, 0.0), eps_a, 0.14));
+        // Target 0.19 rad off: aligned; 0.21 rad off: not.
+        let at = |a: f64| v(3.0 * a.cos(), 3.0 * a.sin());
+        assert!(aligned(v(0.0, 0.0), ball, at(0.19), eps_a, 0.14));
+        assert!(!aligned(v(0.0, 0.0), ball, at(0.21), eps_a, 0.14));
+        // Target behind: the paper's literal `< ε_a` would call this aligned; the intent not.
+        assert!(!aligned(v(0.0, 0.0), ball, v(-3.0, 0.0), eps_a, 0.14));
+        // Ball at 0.139 m: close enough; at 0.141 m: not.
+        assert!(aligned(v(0.0, 0.0), v(0.139, 0.0), v(3.0, 0.0), eps_a, 0.14));
+        assert!(!aligned(v(0.0, 0.0), v(0.141, 0.0), v(3.0, 0.0), eps_a, 0.14));
+        // Degenerate: robot on the target.
+        assert!(!aligned(v(0.0, 0.0), ball, v(0.0, 0.0), eps_a, 0.14));
+    }
+
+    #[test]
+    fn threat_on_each_side_of_its_boundaries() {
+        // M_exit branch: opponent at 0.49 m is a threat, at 0.51 m (with d_ρ small) is not.
+        assert!(possession_threat(0.1, 0.49, 0.5, 0.5));
+        assert!(!possession_threat(0.1, 0.51, 0.5, 0.5));
+        // M_enter branch: d_ρ = 1.0 → threshold 1.5: opponent at 1.49 threatens, 1.51 not.
+        assert!(possession_threat(1.0, 1.49, 0.5, 0.5));
+        assert!(!possession_threat(1.0, 1.51, 0.5, 0.5));
+        // With M_enter = 0 the first branch is d_ρ > d_T.
+        assert!(possession_threat(0.8, 0.7, 0.0, 0.5));
+        assert!(!possession_threat(0.6, 0.7, 0.0, 0.5));
+    }
+}

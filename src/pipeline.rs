@@ -1,0 +1,107 @@
+//! The whole analysis of one input, stage by stage: input → world → events → labels. This is
+//! where the streaming stages meet; each stays ignorant of the others' inputs.
+
+use std::path::Path;
+
+use crate::config::Config;
+use crate::error::Diagnostics;
+use crate::events::{Event, EventDetector};
+use crate::input::{MessageStream, OpenOptions, open};
+use crate::labels::{Labeler, PossessionLabel};
+use crate::world::FrameBuilder;
+
+/// What labelling one input produced.
+#[derive(Debug)]
+pub struct LabelRun {
+    pub labels: Vec<PossessionLabel>,
+    pub diagnostics: Diagnostics,
+    /// Team names (yellow, blue) from the referee; empty when it gave none.
+    pub teams: (String, String),
+}
+
+/// How many frames pass between progress reports.
+const PROGRESS_EVERY_FRAMES: u64 = 600;
+
+/// The match name of an input: its file name without directories and the extensions
+/// `.log`, `.gz`, `.mcap`, `.csv`, `.parquet`.
+pub fn match_name(path: &Path) -> String {
+    let mut name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "stdin".into());
+    for ext in [".gz", ".log", ".mcap", ".csv", ".parquet"] {
+        if let Some(stripped) = name.strip_suffix(ext) {
+            name = stripped.to_owned();
+        }
+    }
+    name
+}
+
+/// Labels every possession of an input. `on_progress` gets the bytes read so far and the
+/// input's size.
+pub fn label_log(
+    path: &Path,
+    options: &OpenOptions,
+    config: &Config,
+    on_progress: &mut dyn FnMut(u64, Option<u64>),
+) -> anyhow::Result<LabelRun> {
+    let records = open(path, options.clone())
+        .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+    let total = records.info().file_bytes;
+    let mut messages = MessageStream::new(records);
+    let mut builder = FrameBuilder::new(config.world.clone());
+    let mut detector = EventDetector::new(config.events.clone());
+    let mut labeler = Labeler::new(match_name(path), config.events.clone(), config.labels.clone());
+    let mut events = Vec::new();
+    let mut frames = 0u64;
+    let mut teams = (String::new(), String::new());
+    let mut step = |frame: crate::world::Frame,
+                    detector: &mut EventDetector,
+                    labeler: &mut Labeler,
+                    events: &mut Vec<Event>| {
+        detector.push(&frame, events);
+        if !frame.referee.yellow_name.is_empty() {
+            teams = (frame.referee.yellow_name.clone(), frame.referee.blue_name.clone());
+        }
+        labeler.push_frame(frame);
+        for event in events.drain(..) {
+            labeler.push_event(&event);
+        }
+    };
+    while let Some(message) = messages.next() {
+        builder.push(&message);
+        while let Some(frame) = builder.pop_frame() {
+            step(frame, &mut detector, &mut labeler, &mut events);
+            frames += 1;
+            if frames.is_multiple_of(PROGRESS_EVERY_FRAMES) {
+                on_progress(messages.records().bytes_consumed(), total);
+            }
+        }
+    }
+    builder.finish();
+    while let Some(frame) = builder.pop_frame() {
+        step(frame, &mut detector, &mut labeler, &mut events);
+    }
+    detector.finish(&mut events);
+    for event in events.drain(..) {
+        labeler.push_event(&event);
+    }
+    on_progress(messages.records().bytes_consumed(), total);
+    Ok(LabelRun {
+        labels: labeler.finish(),
+        diagnostics: messages.into_records().into_diagnostics(),
+        teams,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn match_names_drop_folders_and_extensions() {
+        assert_eq!(match_name(Path::new("a/b/2025-07-15_GROUP_A-vs-B.log.gz")), "2025-07-15_GROUP_A-vs-B");
+        assert_eq!(match_name(Path::new("x.mcap")), "x");
+        assert_eq!(match_name(Path::new("p.parquet")), "p");
+    }
+}
