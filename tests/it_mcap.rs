@@ -556,3 +556,26 @@ fn cli_convert_round_trips_and_info_lists_channels() {
     assert_eq!(code(&output), 1);
     assert!(String::from_utf8_lossy(&output.stderr).contains("name it *.mcap, *.log or *.log.gz"));
 }
+
+#[test]
+fn fuzz_regression_string_length_beyond_the_record_is_skipped() {
+    // Found by `fuzz_targets/mcap_input.rs`: a schema record whose name claims 4 GiB made the
+    // `mcap` crate's parser reserve that much before reading.
+    let data: [u8; 53] = [
+        0x03, 0x20, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0xfe, 0xff, 0xff,
+        0xff, 0xff, 0xff, 0xff, 0xff, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00,
+        0x00, 0x00, 0x0a, 0x00, 0x00, 0x0a, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00,
+        0x00, 0x00, 0x00, 0x01, 0x00, 0x00, 0x0a, 0x4d,
+    ];
+    let bytes = [ssl_skills::input::mcap_reader::MAGIC.as_slice(), &data].concat();
+    let (records, diagnostics) = drain(records_from_bytes(&bytes).unwrap());
+    assert!(records.is_empty());
+    assert!(
+        diagnostics
+            .warnings
+            .iter()
+            .any(|w| w.message.contains("length fields overrun it")),
+        "{:?}",
+        diagnostics.warnings
+    );
+}

@@ -26,7 +26,7 @@ use prost_reflect::DescriptorPool;
 
 use super::log_format::type_id;
 use super::log_reader::RawRecord;
-use super::mcap_scan::{ChannelDecl, Problem, Scanner, SchemaDecl};
+use super::mcap_scan::{self, ChannelDecl, Problem, Scanner, SchemaDecl};
 use super::source::{OpenOptions, RecordStream};
 use super::summary::ChannelSummary;
 use crate::error::{Diagnostics, LogError, WarningKind};
@@ -259,7 +259,15 @@ impl McapRecords {
             return Err(LogError::McapBadMagic { found });
         }
         // A file that does not end with the magic has no footer, hence no summary.
-        let summary = match data.ends_with(MAGIC).then(|| mcap::Summary::read(&data)) {
+        let sane = data.ends_with(MAGIC) && mcap_scan::summary_is_sane(&data);
+        if data.ends_with(MAGIC) && !sane {
+            diagnostics.warn(
+                WarningKind::Assumption,
+                None,
+                "the summary section is corrupt; scanning the file".to_owned(),
+            );
+        }
+        let summary = match sane.then(|| mcap::Summary::read(&data)) {
             None => None,
             Some(Ok(summary)) => summary,
             Some(Err(error)) => {

@@ -65,6 +65,127 @@ pub(super) enum Problem {
     Record { pos: Position, detail: String },
 }
 
+/// Walks the length-prefixed fields of a record body, checking that each fits.
+struct Fields<'a> {
+    body: &'a [u8],
+    at: usize,
+}
+
+impl Fields<'_> {
+    fn skip(&mut self, n: usize) -> bool {
+        match self.at.checked_add(n) {
+            Some(end) if end <= self.body.len() => {
+                self.at = end;
+                true
+            }
+            _ => false,
+        }
+    }
+
+    fn len32(&mut self) -> Option<usize> {
+        let bytes = self.body.get(self.at..self.at.checked_add(4)?)?;
+        self.at += 4;
+        Some(u32::from_le_bytes(bytes.try_into().ok()?) as usize)
+    }
+
+    /// A u32-length-prefixed string or byte array.
+    fn string(&mut self) -> bool {
+        self.len32().is_some_and(|len| self.skip(len))
+    }
+
+    /// A map of strings to strings: a u32 byte length, then key and value strings.
+    fn string_map(&mut self) -> bool {
+        let Some(len) = self.len32() else {
+            return false;
+        };
+        let Some(end) = self
+            .at
+            .checked_add(len)
+            .filter(|&end| end <= self.body.len())
+        else {
+            return false;
+        };
+        let mut inner = Fields {
+            body: &self.body[..end],
+            at: self.at,
+        };
+        while inner.at < end {
+            if !(inner.string() && inner.string()) {
+                return false;
+            }
+        }
+        self.at = end;
+        true
+    }
+
+    /// A map of fixed-size entries: a u32 byte length, then the entries.
+    fn fixed_map(&mut self) -> bool {
+        self.string()
+    }
+}
+
+/// Whether the length-prefixed fields of a record fit in its body. The `mcap` crate's parser
+/// reserves whatever a string's length field says before reading it, so every record handed to
+/// it (here, or in the summary section before [`mcap::Summary::read`]) is checked first.
+pub(super) fn fields_fit(opcode: u8, body: &[u8]) -> bool {
+    let mut f = Fields { body, at: 0 };
+    match opcode {
+        op::HEADER => f.string() && f.string(),
+        op::SCHEMA => f.skip(2) && f.string() && f.string() && f.string(),
+        op::CHANNEL => f.skip(4) && f.string() && f.string() && f.string_map(),
+        op::STATISTICS => f.skip(8 + 2 + 4 * 4 + 8 + 8) && f.fixed_map(),
+        op::CHUNK_INDEX => f.skip(8 * 4) && f.fixed_map() && f.skip(8) && f.string(),
+        op::ATTACHMENT_INDEX => f.skip(8 * 5) && f.string() && f.string(),
+        op::METADATA_INDEX => f.skip(16) && f.string(),
+        op::METADATA => f.string() && f.string_map(),
+        op::MESSAGE_INDEX => f.skip(2) && f.fixed_map(),
+        op::ATTACHMENT => f.skip(16) && f.string() && f.string(),
+        _ => true,
+    }
+}
+
+/// Whether every record of the summary section (from the footer's `summary_start` to the
+/// footer) frames correctly and has fields that fit, so that [`mcap::Summary::read`] may parse it.
+pub(super) fn summary_is_sane(data: &[u8]) -> bool {
+    // Footer: opcode, length, summary start, summary offset start, CRC; then the magic.
+    const FOOTER_LEN: usize = OPCODE_LEN + 20;
+    let Some(footer_at) = data.len().checked_sub(MAGIC.len() + FOOTER_LEN) else {
+        return false;
+    };
+    let footer = &data[footer_at..];
+    if footer[0] != op::FOOTER {
+        return false;
+    }
+    let mut start = [0u8; 8];
+    start.copy_from_slice(&footer[OPCODE_LEN..OPCODE_LEN + 8]);
+    let start = u64::from_le_bytes(start);
+    if start == 0 {
+        return true;
+    }
+    let Some(mut at) = usize::try_from(start).ok().filter(|&s| s <= footer_at) else {
+        return false;
+    };
+    while at < footer_at {
+        let Some(header) = data.get(at..at + OPCODE_LEN) else {
+            return false;
+        };
+        let mut len = [0u8; 8];
+        len.copy_from_slice(&header[1..]);
+        let Some(end) = usize::try_from(u64::from_le_bytes(len))
+            .ok()
+            .and_then(|len| (at + OPCODE_LEN).checked_add(len))
+            .filter(|&end| end <= footer_at)
+        else {
+            return false;
+        };
+        if !fields_fit(header[0], &data[at + OPCODE_LEN..end]) {
+            return false;
+        }
+        at = end;
+    }
+    true
+}
+
 /// The chunk being read.
 struct ChunkCursor {
     reader: LinearReader,
@@ -180,6 +301,15 @@ impl Scanner {
                 log_time: field(6, 8),
                 position: pos,
                 payload,
+            }));
+        }
+        if !fields_fit(opcode, body) {
+            if opcode == op::MESSAGE {
+                *message_index += 1;
+            }
+            return Some(Err(Problem::Record {
+                pos,
+                detail: "record whose length fields overrun it; skipped".to_owned(),
             }));
         }
         let record = match mcap::parse_record(opcode, body) {
