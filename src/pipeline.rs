@@ -5,7 +5,10 @@ use std::path::Path;
 
 use crate::config::Config;
 use crate::error::Diagnostics;
+use crate::events::crosscheck::{CrossCheckSummary, RefereeCrossCheck};
+use crate::events::team_possession::{TeamPossession, TeamPossessionTime};
 use crate::events::{Event, EventDetector};
+use crate::input::Message;
 use crate::input::{MessageStream, OpenOptions, open};
 use crate::labels::{Labeler, PossessionLabel};
 use crate::world::FrameBuilder;
@@ -45,13 +48,17 @@ pub fn label_log(
     config: &Config,
     on_progress: &mut dyn FnMut(u64, Option<u64>),
 ) -> anyhow::Result<LabelRun> {
-    let records = open(path, options.clone())
-        .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+    let records =
+        open(path, options.clone()).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
     let total = records.info().file_bytes;
     let mut messages = MessageStream::new(records);
     let mut builder = FrameBuilder::new(config.world.clone());
     let mut detector = EventDetector::new(config.events.clone());
-    let mut labeler = Labeler::new(match_name(path), config.events.clone(), config.labels.clone());
+    let mut labeler = Labeler::new(
+        match_name(path),
+        config.events.clone(),
+        config.labels.clone(),
+    );
     let mut events = Vec::new();
     let mut frames = 0u64;
     let mut teams = (String::new(), String::new());
@@ -61,7 +68,10 @@ pub fn label_log(
                     events: &mut Vec<Event>| {
         detector.push(&frame, events);
         if !frame.referee.yellow_name.is_empty() {
-            teams = (frame.referee.yellow_name.clone(), frame.referee.blue_name.clone());
+            teams = (
+                frame.referee.yellow_name.clone(),
+                frame.referee.blue_name.clone(),
+            );
         }
         labeler.push_frame(frame);
         for event in events.drain(..) {
@@ -94,13 +104,77 @@ pub fn label_log(
     })
 }
 
+/// What event detection on one input produced.
+#[derive(Debug)]
+pub struct EventRun {
+    /// Every event, in the order the detector settled them.
+    pub events: Vec<Event>,
+    /// How our last-touch attributions compare with the referee's game events.
+    pub crosscheck: CrossCheckSummary,
+    /// Time in each team-possession state while the game ran.
+    pub team_possession: TeamPossessionTime,
+    pub diagnostics: Diagnostics,
+}
+
+/// Finds every event of an input.
+pub fn detect_events(
+    path: &Path,
+    options: &OpenOptions,
+    config: &Config,
+    on_progress: &mut dyn FnMut(u64, Option<u64>),
+) -> anyhow::Result<EventRun> {
+    let records =
+        open(path, options.clone()).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+    let total = records.info().file_bytes;
+    let mut messages = MessageStream::new(records);
+    let mut builder = FrameBuilder::new(config.world.clone());
+    let mut detector = EventDetector::new(config.events.clone());
+    let mut crosscheck = RefereeCrossCheck::default();
+    let mut team_possession = TeamPossession::default();
+    let mut events = Vec::new();
+    let mut frames = 0u64;
+    while let Some(message) = messages.next() {
+        if let Message::Referee(referee) = &message.message {
+            crosscheck.push_referee(referee);
+        }
+        builder.push(&message);
+        while let Some(frame) = builder.pop_frame() {
+            team_possession.push(&frame, &config.events);
+            detector.push(&frame, &mut events);
+            frames += 1;
+            if frames.is_multiple_of(PROGRESS_EVERY_FRAMES) {
+                on_progress(messages.records().bytes_consumed(), total);
+            }
+        }
+    }
+    builder.finish();
+    while let Some(frame) = builder.pop_frame() {
+        team_possession.push(&frame, &config.events);
+        detector.push(&frame, &mut events);
+    }
+    detector.finish(&mut events);
+    for event in &events {
+        crosscheck.push_event(event);
+    }
+    on_progress(messages.records().bytes_consumed(), total);
+    Ok(EventRun {
+        events,
+        crosscheck: crosscheck.summary(),
+        team_possession: team_possession.time(),
+        diagnostics: messages.into_records().into_diagnostics(),
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
     fn match_names_drop_folders_and_extensions() {
-        assert_eq!(match_name(Path::new("a/b/2025-07-15_GROUP_A-vs-B.log.gz")), "2025-07-15_GROUP_A-vs-B");
+        assert_eq!(
+            match_name(Path::new("a/b/2025-07-15_GROUP_A-vs-B.log.gz")),
+            "2025-07-15_GROUP_A-vs-B"
+        );
         assert_eq!(match_name(Path::new("x.mcap")), "x");
         assert_eq!(match_name(Path::new("p.parquet")), "p");
     }

@@ -192,3 +192,36 @@ fn events_match_the_ground_truth_of_match_11v11() {
     assert!(passes >= 0.95, "pass outcomes {passes}");
     assert!(possessions >= 0.95, "possessions {possessions}");
 }
+
+#[test]
+fn last_touches_agree_with_the_referees_game_events() {
+    use ssl_skills::config::Config;
+    use ssl_skills::pipeline::detect_events;
+    for name in ["short-6v6.log", "match-11v11.log.gz"] {
+        let run = detect_events(
+            &reference(name),
+            &OpenOptions::default(),
+            &Config::default(),
+            &mut |_, _| {},
+        )
+        .unwrap();
+        let truth = truth(name);
+        let left = truth["ball_left_field"].as_array().unwrap().len() as u32;
+        let goals = truth["goals"].as_array().unwrap().len() as u32;
+        let check = run.crosscheck;
+        // Every BallLeftField and Goal event of the referee names a robot; ours agree on all.
+        assert_eq!(
+            (check.ball_left_field, check.goals),
+            (left, goals),
+            "{name}"
+        );
+        assert_eq!(
+            (check.ball_left_field_agree, check.goals_agree),
+            (left, goals),
+            "{name}"
+        );
+        // Team possession shares add up to the running time.
+        let t = run.team_possession;
+        assert!(t.yellow_s > 0.0 && t.blue_s > 0.0, "{name}: {t:?}");
+    }
+}

@@ -23,8 +23,8 @@ use nalgebra::Vector2;
 
 use super::config::EventConfig;
 use super::contact::{Contact, angle_between, contacts};
-use super::kinematics::robot_travel_s;
 use super::field::{attacked_goal_sign, goal_entered, goal_line_crossing, is_out};
+use super::kinematics::robot_travel_s;
 use super::types::{
     Event, Kick, KickOutcome, KickTarget, Possession, PossessionEnd, PossessionStart, Touch,
 };
@@ -190,7 +190,11 @@ impl EventDetector {
                 }));
             }
         }
-        self.touching = found.iter().filter(|c| c.touching).map(|c| c.robot).collect();
+        self.touching = found
+            .iter()
+            .filter(|c| c.touching)
+            .map(|c| c.robot)
+            .collect();
         self.update_flight(frame, &found, ball.pos, speed, out);
         if self.flight.is_none() {
             self.update_possession(frame, &found, ball.pos, out);
@@ -601,9 +605,18 @@ mod tests {
     use crate::world::{BallState, RefereeState, Team, geometry::Division};
 
     const DT: f64 = 1.0 / 60.0;
-    const A: RobotKey = RobotKey { team: Team::Yellow, id: 1 };
-    const B: RobotKey = RobotKey { team: Team::Yellow, id: 2 };
-    const C: RobotKey = RobotKey { team: Team::Blue, id: 3 };
+    const A: RobotKey = RobotKey {
+        team: Team::Yellow,
+        id: 1,
+    };
+    const B: RobotKey = RobotKey {
+        team: Team::Yellow,
+        id: 2,
+    };
+    const C: RobotKey = RobotKey {
+        team: Team::Blue,
+        id: 3,
+    };
 
     fn robot(key: RobotKey, x: f64, y: f64, theta: f64) -> RobotState {
         RobotState {
@@ -653,19 +666,38 @@ mod tests {
     }
 
     fn kicks(events: &[Event]) -> Vec<&Kick> {
-        events.iter().filter_map(|e| if let Event::Kick(k) = e { Some(k) } else { None }).collect()
+        events
+            .iter()
+            .filter_map(|e| {
+                if let Event::Kick(k) = e {
+                    Some(k)
+                } else {
+                    None
+                }
+            })
+            .collect()
     }
 
     fn possessions(events: &[Event]) -> Vec<&Possession> {
         events
             .iter()
-            .filter_map(|e| if let Event::Possession(p) = e { Some(p) } else { None })
+            .filter_map(|e| {
+                if let Event::Possession(p) = e {
+                    Some(p)
+                } else {
+                    None
+                }
+            })
             .collect()
     }
 
     /// A holds the ball at (0.1115, 0) and kicks it at 4 m/s along +x at t = 0.5.
     fn kicked_ball(t: f64) -> (f64, f64, f64, f64) {
-        if t < 0.5 { (0.1115, 0.0, 0.0, 0.0) } else { (0.1115 + 4.0 * (t - 0.5), 0.0, 4.0, 0.0) }
+        if t < 0.5 {
+            (0.1115, 0.0, 0.0, 0.0)
+        } else {
+            (0.1115 + 4.0 * (t - 0.5), 0.0, 4.0, 0.0)
+        }
     }
 
     #[test]
@@ -674,19 +706,40 @@ mod tests {
         let stop_x = 3.0 - 0.1115;
         let arrive = 0.5 + (stop_x - 0.1115) / 4.0;
         let events = run(2.0, |t| {
-            let ball = if t < arrive { kicked_ball(t) } else { (stop_x, 0.0, 0.0, 0.0) };
-            frame(t, ball, vec![robot(A, 0.0, 0.0, 0.0), robot(B, 3.0, 0.0, std::f64::consts::PI)], true)
+            let ball = if t < arrive {
+                kicked_ball(t)
+            } else {
+                (stop_x, 0.0, 0.0, 0.0)
+            };
+            frame(
+                t,
+                ball,
+                vec![
+                    robot(A, 0.0, 0.0, 0.0),
+                    robot(B, 3.0, 0.0, std::f64::consts::PI),
+                ],
+                true,
+            )
         });
         let kick = kicks(&events);
         assert_eq!(kick.len(), 1);
         let kick = kick[0];
-        assert_eq!((kick.kicker, kick.target, kick.intended_receiver), (A, KickTarget::Pass, Some(B)));
-        assert_eq!((kick.outcome, kick.receiver), (KickOutcome::Completed, Some(B)));
+        assert_eq!(
+            (kick.kicker, kick.target, kick.intended_receiver),
+            (A, KickTarget::Pass, Some(B))
+        );
+        assert_eq!(
+            (kick.outcome, kick.receiver),
+            (KickOutcome::Completed, Some(B))
+        );
         assert!((kick.t_s - 0.5).abs() < DT, "kick at {}", kick.t_s);
         assert!((kick.speed_mps - 4.0).abs() < 1e-9);
         let p = possessions(&events);
         assert_eq!(p[0].robot, A);
-        assert_eq!((p[0].start, p[0].end), (PossessionStart::Restart, PossessionEnd::Kick));
+        assert_eq!(
+            (p[0].start, p[0].end),
+            (PossessionStart::Restart, PossessionEnd::Kick)
+        );
         assert!((p[0].t_end_s - kick.t_s).abs() < 1e-9);
         assert_eq!((p[1].robot, p[1].start), (B, PossessionStart::Received));
         assert!((p[1].t_start_s - arrive).abs() <= DT + 1e-9);
@@ -698,14 +751,29 @@ mod tests {
         let stop_x = 0.5 - 0.1115;
         let arrive = 0.5 + (stop_x - 0.1115) / 4.0;
         let events = run(1.5, |t| {
-            let ball = if t < arrive { kicked_ball(t) } else { (stop_x, 0.0, 0.0, 0.0) };
-            frame(t, ball, vec![robot(A, 0.0, 0.0, 0.0), robot(C, 0.5, 0.0, std::f64::consts::PI)], true)
+            let ball = if t < arrive {
+                kicked_ball(t)
+            } else {
+                (stop_x, 0.0, 0.0, 0.0)
+            };
+            frame(
+                t,
+                ball,
+                vec![
+                    robot(A, 0.0, 0.0, 0.0),
+                    robot(C, 0.5, 0.0, std::f64::consts::PI),
+                ],
+                true,
+            )
         });
         let kick = kicks(&events);
         assert_eq!(kick.len(), 1);
         // The ray from (0.11, 0) along +x hits the goal at +6 m that yellow attacks: a shot,
         // blocked by a field player.
-        assert_eq!((kick[0].target, kick[0].outcome, kick[0].receiver), (KickTarget::Shot, KickOutcome::Blocked, Some(C)));
+        assert_eq!(
+            (kick[0].target, kick[0].outcome, kick[0].receiver),
+            (KickTarget::Shot, KickOutcome::Blocked, Some(C))
+        );
         let p = possessions(&events);
         assert_eq!((p[1].robot, p[1].start), (C, PossessionStart::Intercepted));
     }
@@ -720,18 +788,27 @@ mod tests {
             frame(
                 t,
                 (0.1115, 0.0, 0.0, 0.0),
-                vec![robot(A, a_x, 0.0, 0.0), robot(C, c_x, 0.0, std::f64::consts::PI)],
+                vec![
+                    robot(A, a_x, 0.0, 0.0),
+                    robot(C, c_x, 0.0, std::f64::consts::PI),
+                ],
                 true,
             )
         });
         assert!(kicks(&events).is_empty());
         let p = possessions(&events);
         assert_eq!(p.len(), 2, "{p:?}");
-        assert_eq!((p[0].robot, p[0].end, p[0].taken_by), (A, PossessionEnd::Stolen, Some(C)));
+        assert_eq!(
+            (p[0].robot, p[0].end, p[0].taken_by),
+            (A, PossessionEnd::Stolen, Some(C))
+        );
         // A keeps the ball while both hold it equally, loses it once it backs off beyond its keep
         // margin (0.03 m at 0.5 m/s: 60 ms after 1.0 s).
         assert!(p[0].t_end_s > 1.0 && p[0].t_end_s < 1.1, "{}", p[0].t_end_s);
-        assert_eq!((p[1].robot, p[1].start, p[1].end), (C, PossessionStart::Stolen, PossessionEnd::Stopped));
+        assert_eq!(
+            (p[1].robot, p[1].start, p[1].end),
+            (C, PossessionStart::Stolen, PossessionEnd::Stopped)
+        );
     }
 
     #[test]
@@ -740,12 +817,20 @@ mod tests {
         // teammate B collects the resting ball at 3 s.
         let events = run(3.5, |t| {
             let x = t.min(1.0);
-            let back = if t > 1.2 { (0.5 * (t - 1.2)).min(0.2) } else { 0.0 };
+            let back = if t > 1.2 {
+                (0.5 * (t - 1.2)).min(0.2)
+            } else {
+                0.0
+            };
             let moving = t < 1.0;
             let ball_x = x + 0.1115;
             let mut a = robot(A, x - back, 0.0, 0.0);
             a.vel = Vector2::new(if moving { 1.0 } else { 0.0 }, 0.0);
-            let b_x = if t < 3.0 { ball_x + 1.5 } else { ball_x + 0.1115 };
+            let b_x = if t < 3.0 {
+                ball_x + 1.5
+            } else {
+                ball_x + 0.1115
+            };
             frame(
                 t,
                 (ball_x, 0.0, if moving { 1.0 } else { 0.0 }, 0.0),
@@ -753,10 +838,20 @@ mod tests {
                 true,
             )
         });
-        assert!(kicks(&events).is_empty(), "a dribble and a release are no kick");
+        assert!(
+            kicks(&events).is_empty(),
+            "a dribble and a release are no kick"
+        );
         let p = possessions(&events);
-        assert_eq!((p[0].robot, p[0].end, p[0].taken_by), (A, PossessionEnd::Lost, Some(B)));
-        assert!((p[0].t_end_s - 3.0).abs() <= DT + 1e-9, "A kept the ball until B took it: {}", p[0].t_end_s);
+        assert_eq!(
+            (p[0].robot, p[0].end, p[0].taken_by),
+            (A, PossessionEnd::Lost, Some(B))
+        );
+        assert!(
+            (p[0].t_end_s - 3.0).abs() <= DT + 1e-9,
+            "A kept the ball until B took it: {}",
+            p[0].t_end_s
+        );
     }
 
     #[test]
@@ -770,11 +865,22 @@ mod tests {
     #[test]
     fn a_stoppage_ends_the_pass_in_flight() {
         let events = run(1.5, |t| {
-            frame(t, kicked_ball(t), vec![robot(A, 0.0, 0.0, 0.0), robot(B, 5.0, 0.0, std::f64::consts::PI)], t < 0.8)
+            frame(
+                t,
+                kicked_ball(t),
+                vec![
+                    robot(A, 0.0, 0.0, 0.0),
+                    robot(B, 5.0, 0.0, std::f64::consts::PI),
+                ],
+                t < 0.8,
+            )
         });
         let kick = kicks(&events);
         assert_eq!(kick.len(), 1);
-        assert_eq!((kick[0].outcome, kick[0].receiver), (KickOutcome::Stopped, None));
+        assert_eq!(
+            (kick[0].outcome, kick[0].receiver),
+            (KickOutcome::Stopped, None)
+        );
         assert!((kick[0].t_end_s - 0.8).abs() <= DT + 1e-9);
     }
 
@@ -782,11 +888,23 @@ mod tests {
     fn a_ball_leaving_the_field_ends_everything() {
         // Kicked along +y from (0, 4.4): the touch line of a Div A field is at 4.5 m.
         let events = run(1.2, |t| {
-            let ball = if t < 0.5 { (0.0, 4.4115, 0.0, 0.0) } else { (0.0, 4.4115 + 3.0 * (t - 0.5), 0.0, 3.0) };
-            frame(t, ball, vec![robot(A, 0.0, 4.3, std::f64::consts::FRAC_PI_2)], true)
+            let ball = if t < 0.5 {
+                (0.0, 4.4115, 0.0, 0.0)
+            } else {
+                (0.0, 4.4115 + 3.0 * (t - 0.5), 0.0, 3.0)
+            };
+            frame(
+                t,
+                ball,
+                vec![robot(A, 0.0, 4.3, std::f64::consts::FRAC_PI_2)],
+                true,
+            )
         });
         let kick = kicks(&events);
-        assert_eq!((kick[0].target, kick[0].outcome), (KickTarget::Clear, KickOutcome::Out));
+        assert_eq!(
+            (kick[0].target, kick[0].outcome),
+            (KickTarget::Clear, KickOutcome::Out)
+        );
         assert!(kick[0].end_pos.y > 4.5 + 0.0215);
     }
 }

@@ -5,6 +5,7 @@
 
 pub mod config;
 pub mod contact;
+pub mod crosscheck;
 pub mod detector;
 pub mod field;
 pub mod kinematics;
