@@ -286,8 +286,8 @@ impl Scanner {
         if opcode == op::MESSAGE
             && let Some(header) = body.get(..MESSAGE_HEADER_LEN)
         {
-            // The fixed message header, parsed by hand: this is the hot path (binrw's generic
-            // parser costs about as much as decompressing the chunk).
+            // The fixed message header, parsed by hand: this runs once per message, and the
+            // generic binrw parser is not needed for fixed-size fields.
             let field = |at: usize, len: usize| {
                 let mut bytes = [0u8; 8];
                 bytes[..len].copy_from_slice(&header[at..at + len]);
