@@ -12,8 +12,13 @@ use crate::it_events::{robot, truth};
 
 /// Our label for each true possession (same robot, start within 150 ms), in truth order.
 pub fn matched(name: &str) -> (Vec<serde_json::Value>, Vec<Option<PossessionLabel>>) {
-    let run = label_log(&reference(name), &OpenOptions::default(), &Config::default(), &mut |_, _| {})
-        .expect("labels");
+    let run = label_log(
+        &reference(name),
+        &OpenOptions::default(),
+        &Config::default(),
+        &mut |_, _| {},
+    )
+    .expect("labels");
     let truth = truth(name);
     let possessions = truth["possessions"].as_array().unwrap().clone();
     let mut taken = vec![false; run.labels.len()];
@@ -42,23 +47,31 @@ fn scores(name: &str) -> (f64, f64) {
     for (t, o) in truth.iter().zip(&ours) {
         let want = Skill::from_code(t["maneuver"].as_str().unwrap()).unwrap();
         let row = Skill::ALL.iter().position(|s| *s == want).unwrap();
-        let col = o
-            .as_ref()
-            .map_or(4, |l| Skill::ALL.iter().position(|s| *s == l.maneuver).unwrap());
+        let col = o.as_ref().map_or(4, |l| {
+            Skill::ALL.iter().position(|s| *s == l.maneuver).unwrap()
+        });
         confusion[row][col] += 1;
-        if o.as_ref().is_some_and(|l| l.threat_at_start == t["threat_at_start"].as_bool().unwrap()) {
+        if o.as_ref()
+            .is_some_and(|l| l.threat_at_start == t["threat_at_start"].as_bool().unwrap())
+        {
             threat_right += 1;
         }
         if col != row {
-            eprintln!("{name}: {t} → ours {:?}", o.as_ref().map(|l| (l.maneuver, &l.sda_sequence)));
+            eprintln!(
+                "{name}: {t} → ours {:?}",
+                o.as_ref().map(|l| (l.maneuver, &l.sda_sequence))
+            );
         }
     }
-    eprintln!("{name}: confusion (rows truth K, A-D, D-R, D-M; columns ours K, A-D, D-R, D-M, unmatched)");
+    eprintln!(
+        "{name}: confusion (rows truth K, A-D, D-R, D-M; columns ours K, A-D, D-R, D-M, unmatched)"
+    );
     for (skill, row) in Skill::ALL.iter().zip(confusion) {
         eprintln!("  {:<4} {row:?}", skill.code());
     }
     let right: usize = (0..4).map(|i| confusion[i][i]).sum();
     let n = truth.len() as f64;
+    eprintln!("{name}: maneuver {right}/{}, threat_at_start {threat_right}/{}", truth.len(), truth.len());
     (right as f64 / n, threat_right as f64 / n)
 }
 
