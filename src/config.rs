@@ -28,7 +28,8 @@ impl Config {
     pub fn load(path: &Path) -> anyhow::Result<Config> {
         let text = std::fs::read_to_string(path)
             .with_context(|| format!("reading the configuration {}", path.display()))?;
-        toml::from_str(&text).with_context(|| format!("parsing the configuration {}", path.display()))
+        toml::from_str(&text)
+            .with_context(|| format!("parsing the configuration {}", path.display()))
     }
 
     /// The configuration as TOML.

@@ -103,7 +103,13 @@ mod tests {
 
     fn at(ball: Vector2<f64>, previous: Option<Vector2<f64>>) -> Vec<Contact> {
         let geometry = Division::A.geometry();
-        contacts(&[robot(0.0, 0.0, 0.0)], ball, previous, &geometry, &EventConfig::default())
+        contacts(
+            &[robot(0.0, 0.0, 0.0)],
+            ball,
+            previous,
+            &geometry,
+            &EventConfig::default(),
+        )
     }
 
     #[test]
@@ -130,7 +136,11 @@ mod tests {
         // 0.145 m ahead: beyond the 30 mm keep margin.
         assert!(at(Vector2::new(0.145, 0.0), None).is_empty());
         // Off the side of the bar (lateral 0.06 > 0.035 + 0.0215).
-        assert!(at(Vector2::new(0.09, 0.06), None).iter().all(|c| !c.holds_to_keep));
+        assert!(
+            at(Vector2::new(0.09, 0.06), None)
+                .iter()
+                .all(|c| !c.holds_to_keep)
+        );
         // A pressing robot 0.17 m away neither touches nor holds.
         assert!(at(Vector2::new(0.17, 0.0), None).is_empty());
         // 0.115 m to the side touches (within 0.1215) but the bodies did not meet (> 0.1115).

@@ -81,11 +81,20 @@ fn distance_factor(distance: f64, config: &LabelConfig) -> f64 {
 }
 
 /// The widest angle (rad) of the window `a`–`b` seen from `start` that no opponent shadows.
-fn open_angle(world: &Frame, from: RobotKey, start: Vector2<f64>, a: Vector2<f64>, b: Vector2<f64>) -> f64 {
+fn open_angle(
+    world: &Frame,
+    from: RobotKey,
+    start: Vector2<f64>,
+    a: Vector2<f64>,
+    b: Vector2<f64>,
+) -> f64 {
     let angle_of = |p: Vector2<f64>| (p.y - start.y).atan2(p.x - start.x);
     let mid = angle_of((a + b) / 2.0);
     // Angles relative to the window's middle, so the window never wraps around ±π.
-    let rel = |angle: f64| (angle - mid + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+    let rel = |angle: f64| {
+        (angle - mid + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+            - std::f64::consts::PI
+    };
     let (mut lo, mut hi) = (rel(angle_of(a)), rel(angle_of(b)));
     if lo > hi {
         std::mem::swap(&mut lo, &mut hi);
@@ -120,7 +129,13 @@ fn open_angle(world: &Frame, from: RobotKey, start: Vector2<f64>, a: Vector2<f64
 }
 
 /// The fraction of the window `a`–`b` seen from `start` that stays open.
-fn open_fraction(world: &Frame, from: RobotKey, start: Vector2<f64>, a: Vector2<f64>, b: Vector2<f64>) -> f64 {
+fn open_fraction(
+    world: &Frame,
+    from: RobotKey,
+    start: Vector2<f64>,
+    a: Vector2<f64>,
+    b: Vector2<f64>,
+) -> f64 {
     let full = open_angle_unblocked(start, a, b);
     if full <= 0.0 {
         return 0.0;
@@ -204,12 +219,18 @@ mod tests {
         }
     }
 
-    const PASSER: RobotKey = RobotKey { team: Team::Yellow, id: 1 };
+    const PASSER: RobotKey = RobotKey {
+        team: Team::Yellow,
+        id: 1,
+    };
 
     #[test]
     fn an_open_short_pass_is_likely() {
         let config = LabelConfig::default();
-        let w = world(vec![robot(Team::Yellow, 1, 0.0, 0.0), robot(Team::Blue, 5, 0.0, 4.0)]);
+        let w = world(vec![
+            robot(Team::Yellow, 1, 0.0, 0.0),
+            robot(Team::Blue, 5, 0.0, 4.0),
+        ]);
         let e = evaluate_pass(&w, PASSER, Vector2::new(3.0, 0.0), &config);
         assert!(e > 0.9, "{e}");
     }
@@ -219,18 +240,27 @@ mod tests {
         let config = LabelConfig::default();
         let to = Vector2::new(3.0, 0.0);
         let at = |y: f64| {
-            let w = world(vec![robot(Team::Yellow, 1, 0.0, 0.0), robot(Team::Blue, 5, 1.5, y)]);
+            let w = world(vec![
+                robot(Team::Yellow, 1, 0.0, 0.0),
+                robot(Team::Blue, 5, 1.5, y),
+            ]);
             evaluate_pass(&w, PASSER, to, &config)
         };
         let (far, mid, near, on) = (at(2.0), at(1.0), at(0.5), at(0.0));
-        assert!(far > mid && mid > near && near > on, "{far} {mid} {near} {on}");
+        assert!(
+            far > mid && mid > near && near > on,
+            "{far} {mid} {near} {on}"
+        );
         assert!(on < 0.05, "an opponent on the line blocks the pass: {on}");
     }
 
     #[test]
     fn a_longer_pass_lowers_it() {
         let config = LabelConfig::default();
-        let w = world(vec![robot(Team::Yellow, 1, 0.0, 0.0), robot(Team::Blue, 5, 2.0, 2.5)]);
+        let w = world(vec![
+            robot(Team::Yellow, 1, 0.0, 0.0),
+            robot(Team::Blue, 5, 2.0, 2.5),
+        ]);
         let short = evaluate_pass(&w, PASSER, Vector2::new(2.0, 0.0), &config);
         let long = evaluate_pass(&w, PASSER, Vector2::new(5.0, 0.0), &config);
         let longer = evaluate_pass(&w, PASSER, Vector2::new(8.0, 0.0), &config);

@@ -75,7 +75,9 @@ impl Labeler {
                 let frames: Vec<Frame> = self
                     .frames
                     .iter()
-                    .filter(|f| f.t_s >= possession.t_start_s - 1e-9 && f.t_s <= possession.t_end_s + 1e-9)
+                    .filter(|f| {
+                        f.t_s >= possession.t_start_s - 1e-9 && f.t_s <= possession.t_end_s + 1e-9
+                    })
                     .cloned()
                     .collect();
                 if possession.kick.is_some() {
@@ -109,15 +111,21 @@ impl Labeler {
             let label = self.label(&pending.possession, &pending.frames, None);
             self.labels.extend(label);
         }
-        self.labels
-            .sort_by(|a, b| a.log_time_start_ns.cmp(&b.log_time_start_ns).then(a.robot_id.cmp(&b.robot_id)));
+        self.labels.sort_by(|a, b| {
+            a.log_time_start_ns
+                .cmp(&b.log_time_start_ns)
+                .then(a.robot_id.cmp(&b.robot_id))
+        });
         self.labels
     }
 
     fn target_point(target: Target, frame: &Frame) -> Option<Vector2<f64>> {
         match target {
             Target::Teammate(key) => frame.robot(key).map(|r| r.pos),
-            Target::Goal(sign) => Some(Vector2::new(sign * frame.geometry.field_length_m / 2.0, 0.0)),
+            Target::Goal(sign) => Some(Vector2::new(
+                sign * frame.geometry.field_length_m / 2.0,
+                0.0,
+            )),
         }
     }
 
@@ -133,7 +141,10 @@ impl Labeler {
     /// best-evaluated teammate or the attacked goal.
     fn best_target(&self, robot: RobotKey, frame: &Frame) -> Target {
         let goal = attacked_goal_sign(robot.team, &frame.referee).unwrap_or(1.0);
-        let mut best = (Target::Goal(goal), evaluate_shot(frame, robot, goal, &self.config));
+        let mut best = (
+            Target::Goal(goal),
+            evaluate_shot(frame, robot, goal, &self.config),
+        );
         for mate in frame.team(robot.team).filter(|r| r.key != robot) {
             let e = evaluate_pass(frame, robot, mate.pos, &self.config);
             if e > best.1 {
@@ -143,14 +154,23 @@ impl Labeler {
         best.0
     }
 
-    fn label(&self, possession: &Possession, frames: &[Frame], kick: Option<&Kick>) -> Option<PossessionLabel> {
+    fn label(
+        &self,
+        possession: &Possession,
+        frames: &[Frame],
+        kick: Option<&Kick>,
+    ) -> Option<PossessionLabel> {
         let robot = possession.robot;
-        let with_ball: Vec<&Frame> = frames.iter().filter(|f| f.ball.is_some() && f.robot(robot).is_some()).collect();
+        let with_ball: Vec<&Frame> = frames
+            .iter()
+            .filter(|f| f.ball.is_some() && f.robot(robot).is_some())
+            .collect();
         let start = *with_ball.first()?;
         let target = match kick.map(|k| (k.target, k.intended_receiver)) {
             Some((KickTarget::Pass, Some(receiver))) => Target::Teammate(receiver),
             Some((KickTarget::Shot, _)) => Target::Goal(
-                attacked_goal_sign(robot.team, &start.referee).unwrap_or_else(|| kick.map_or(1.0, |k| k.direction_rad.cos().signum())),
+                attacked_goal_sign(robot.team, &start.referee)
+                    .unwrap_or_else(|| kick.map_or(1.0, |k| k.direction_rad.cos().signum())),
             ),
             _ => self.best_target(robot, start),
         };
@@ -168,8 +188,15 @@ impl Labeler {
                 .map(|r| (r.pos - ball.pos).norm())
                 .fold(f64::INFINITY, f64::min);
             let threat = possession_threat(d_rho, d_t, config.m_enter, config.m_exit_m);
-            let is_aligned = Self::target_point(target, frame)
-                .is_some_and(|to| aligned(state.pos, ball.pos, to, config.epsilon_a, config.epsilon_d_m));
+            let is_aligned = Self::target_point(target, frame).is_some_and(|to| {
+                aligned(
+                    state.pos,
+                    ball.pos,
+                    to,
+                    config.epsilon_a,
+                    config.epsilon_d_m,
+                )
+            });
             let e = self.evaluate(robot, target, frame);
             threat_any |= threat;
             choices.push(sda::choose(e, is_aligned, threat, config.delta));
@@ -192,7 +219,11 @@ impl Labeler {
             Team::Yellow => &start.referee.yellow_name,
             Team::Blue => &start.referee.blue_name,
         };
-        let team = if team.is_empty() { robot.team.name().to_owned() } else { team.clone() };
+        let team = if team.is_empty() {
+            robot.team.name().to_owned()
+        } else {
+            team.clone()
+        };
         let receiver = kick.and_then(|k| k.receiver);
         Some(PossessionLabel {
             match_name: self.match_name.clone(),
@@ -211,7 +242,9 @@ impl Labeler {
             e_at_start,
             e_at_kick,
             end: possession.end.name().to_owned(),
-            pass_outcome: kick.map(|k| k.outcome.name().to_owned()).unwrap_or_default(),
+            pass_outcome: kick
+                .map(|k| k.outcome.name().to_owned())
+                .unwrap_or_default(),
             kick_target: kick
                 .map(|k| match k.target {
                     KickTarget::Pass => "pass",
@@ -220,7 +253,9 @@ impl Labeler {
                 })
                 .unwrap_or_default()
                 .to_owned(),
-            receiver_team: receiver.map(|r| r.team.name().to_owned()).unwrap_or_default(),
+            receiver_team: receiver
+                .map(|r| r.team.name().to_owned())
+                .unwrap_or_default(),
             receiver_id: receiver.map(|r| r.id),
             x_start_m: ball_start.x,
             y_start_m: ball_start.y,

@@ -126,7 +126,8 @@ pub fn features(
         } else {
             turn.gap();
             let rel = state.pos - ball.pos;
-            if rel.norm() <= config.orbit_radius_m && ball.vel.norm() <= config.orbit_ball_speed_mps {
+            if rel.norm() <= config.orbit_radius_m && ball.vel.norm() <= config.orbit_ball_speed_mps
+            {
                 orbit.push(rel.y.atan2(rel.x));
                 let radial_speed = (state.vel - ball.vel).dot(&rel) / rel.norm().max(1e-9);
                 if has_held && radial_speed.abs() <= config.standoff_radial_speed_mps {
@@ -165,7 +166,8 @@ pub fn classify(features: &ManeuverFeatures, config: &LabelConfig) -> Skill {
         Skill::AlignNonDribbling
     } else if features.carry_m >= config.carry_min_m {
         Skill::DribblingMove
-    } else if features.turn_rad >= config.turn_min_rad || features.held_s >= config.kick_max_hold_s {
+    } else if features.turn_rad >= config.turn_min_rad || features.held_s >= config.kick_max_hold_s
+    {
         Skill::DribblingRotate
     } else {
         Skill::Kick
@@ -186,11 +188,26 @@ mod tests {
             held_s,
             standoff_s,
         };
-        assert_eq!(classify(&f(0.5, 0.5, 0.5, 0.5, 0.0), &config), Skill::AlignNonDribbling);
-        assert_eq!(classify(&f(0.1, 0.5, 0.5, 0.5, 0.2), &config), Skill::AlignNonDribbling);
-        assert_eq!(classify(&f(0.1, 0.5, 0.5, 0.5, 0.05), &config), Skill::DribblingMove);
-        assert_eq!(classify(&f(0.1, 0.2, 0.5, 0.1, 0.0), &config), Skill::DribblingRotate);
-        assert_eq!(classify(&f(0.1, 0.2, 0.2, 0.5, 0.0), &config), Skill::DribblingRotate);
+        assert_eq!(
+            classify(&f(0.5, 0.5, 0.5, 0.5, 0.0), &config),
+            Skill::AlignNonDribbling
+        );
+        assert_eq!(
+            classify(&f(0.1, 0.5, 0.5, 0.5, 0.2), &config),
+            Skill::AlignNonDribbling
+        );
+        assert_eq!(
+            classify(&f(0.1, 0.5, 0.5, 0.5, 0.05), &config),
+            Skill::DribblingMove
+        );
+        assert_eq!(
+            classify(&f(0.1, 0.2, 0.5, 0.1, 0.0), &config),
+            Skill::DribblingRotate
+        );
+        assert_eq!(
+            classify(&f(0.1, 0.2, 0.2, 0.5, 0.0), &config),
+            Skill::DribblingRotate
+        );
         assert_eq!(classify(&f(0.1, 0.2, 0.2, 0.2, 0.0), &config), Skill::Kick);
     }
 

@@ -17,10 +17,8 @@ pub fn aligned(
 ) -> bool {
     let to_ball = ball - robot;
     let to_target = target - robot;
-    let (Some(phi), Some(goal)) = (
-        to_ball.try_normalize(1e-9),
-        to_target.try_normalize(1e-9),
-    ) else {
+    let (Some(phi), Some(goal)) = (to_ball.try_normalize(1e-9), to_target.try_normalize(1e-9))
+    else {
         return false;
     };
     phi.dot(&goal) > epsilon_a && to_ball.norm() < epsilon_d_m
@@ -53,8 +51,20 @@ mod tests {
         // Target behind: the paper's literal `< ε_a` would call this aligned; the intent not.
         assert!(!aligned(v(0.0, 0.0), ball, v(-3.0, 0.0), eps_a, 0.14));
         // Ball at 0.139 m: close enough; at 0.141 m: not.
-        assert!(aligned(v(0.0, 0.0), v(0.139, 0.0), v(3.0, 0.0), eps_a, 0.14));
-        assert!(!aligned(v(0.0, 0.0), v(0.141, 0.0), v(3.0, 0.0), eps_a, 0.14));
+        assert!(aligned(
+            v(0.0, 0.0),
+            v(0.139, 0.0),
+            v(3.0, 0.0),
+            eps_a,
+            0.14
+        ));
+        assert!(!aligned(
+            v(0.0, 0.0),
+            v(0.141, 0.0),
+            v(3.0, 0.0),
+            eps_a,
+            0.14
+        ));
         // Degenerate: robot on the target.
         assert!(!aligned(v(0.0, 0.0), ball, v(0.0, 0.0), eps_a, 0.14));
     }
