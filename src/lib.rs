@@ -9,4 +9,5 @@ pub mod cli;
 pub mod error;
 pub mod input;
 pub mod proto;
+pub mod stats;
 pub mod world;

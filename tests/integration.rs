@@ -10,3 +10,6 @@ mod it_mcap;
 
 #[path = "it_world.rs"]
 mod it_world;
+
+#[path = "it_stats.rs"]
+mod it_stats;

@@ -1,0 +1,461 @@
+//! The possession table: [`PossessionLabel`]s as CSV or Parquet, one row per possession, the
+//! columns named exactly as the fields ([`COLUMNS`]); a Hive-partitioned Parquet dataset
+//! (`DIR/team=<team>/match=<match>/part-0.parquet`) for many matches; and the readers that
+//! turn any of them back into labels for `report` (a dataset through a polars lazy scan with
+//! Hive partitioning, so that only the files are listed and read, never a catalogue).
+
+use std::collections::BTreeMap;
+use std::fs::{self, File};
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context as _, anyhow, bail};
+use polars::prelude::*;
+
+use super::frames_table::TableFormat;
+use crate::labels::{PossessionLabel, Side, Skill};
+
+/// The columns, in order: the [`PossessionLabel`] fields (`match_name` is `match`).
+pub const COLUMNS: [&str; 23] = [
+    "match",
+    "team",
+    "team_color",
+    "robot_id",
+    "t_start_s",
+    "t_end_s",
+    "log_time_start_ns",
+    "maneuver",
+    "sda_skill_at_start",
+    "sda_sequence",
+    "threat_at_start",
+    "threat_any",
+    "aligned_at_kick",
+    "e_at_start",
+    "e_at_kick",
+    "end",
+    "pass_outcome",
+    "kick_target",
+    "receiver_team",
+    "receiver_id",
+    "x_start_m",
+    "y_start_m",
+    "side",
+];
+
+/// The Hive partition columns of a dataset, outermost first; the part files hold the others.
+pub const PARTITION_COLUMNS: [&str; 2] = ["team", "match"];
+
+/// The polars type of each column.
+fn dtype(column: &str) -> DataType {
+    match column {
+        "robot_id" | "receiver_id" => DataType::UInt32,
+        "log_time_start_ns" => DataType::Int64,
+        "t_start_s" | "t_end_s" | "e_at_start" | "e_at_kick" | "x_start_m" | "y_start_m" => {
+            DataType::Float64
+        }
+        "threat_at_start" | "threat_any" | "aligned_at_kick" => DataType::Boolean,
+        _ => DataType::String,
+    }
+}
+
+/// The schema of a possession table.
+pub fn schema() -> Schema {
+    COLUMNS
+        .iter()
+        .map(|c| Field::new((*c).into(), dtype(c)))
+        .collect()
+}
+
+fn side_name(side: Side) -> &'static str {
+    match side {
+        Side::Offensive => "offensive",
+        Side::Defensive => "defensive",
+    }
+}
+
+/// Labels as a data frame with [`COLUMNS`].
+pub fn to_data_frame(labels: &[PossessionLabel]) -> PolarsResult<DataFrame> {
+    macro_rules! col {
+        ($name:expr, $f:expr) => {
+            Column::new($name.into(), labels.iter().map($f).collect::<Vec<_>>())
+        };
+    }
+    DataFrame::new(
+        labels.len(),
+        vec![
+            col!("match", |l| l.match_name.as_str()),
+            col!("team", |l| l.team.as_str()),
+            col!("team_color", |l| l.team_color.as_str()),
+            col!("robot_id", |l| l.robot_id),
+            col!("t_start_s", |l| l.t_start_s),
+            col!("t_end_s", |l| l.t_end_s),
+            col!("log_time_start_ns", |l| l.log_time_start_ns),
+            col!("maneuver", |l| l.maneuver.code()),
+            col!("sda_skill_at_start", |l| l.sda_skill_at_start.code()),
+            col!("sda_sequence", |l| l.sda_sequence.as_str()),
+            col!("threat_at_start", |l| l.threat_at_start),
+            col!("threat_any", |l| l.threat_any),
+            col!("aligned_at_kick", |l| l.aligned_at_kick),
+            col!("e_at_start", |l| l.e_at_start),
+            col!("e_at_kick", |l| l.e_at_kick),
+            col!("end", |l| l.end.as_str()),
+            col!("pass_outcome", |l| l.pass_outcome.as_str()),
+            col!("kick_target", |l| l.kick_target.as_str()),
+            col!("receiver_team", |l| l.receiver_team.as_str()),
+            col!("receiver_id", |l| l.receiver_id),
+            col!("x_start_m", |l| l.x_start_m),
+            col!("y_start_m", |l| l.y_start_m),
+            col!("side", |l| side_name(l.side)),
+        ],
+    )
+}
+
+/// Column accessors that name the column and row of whatever is wrong.
+struct Reader<'a> {
+    df: &'a DataFrame,
+}
+
+impl Reader<'_> {
+    fn column(&self, name: &str) -> anyhow::Result<Series> {
+        let column = self
+            .df
+            .column(name)
+            .map_err(|_| anyhow!("no column `{name}` (a possession table has {COLUMNS:?})"))?;
+        column
+            .as_materialized_series()
+            .cast(&dtype(name))
+            .map_err(|e| anyhow!("column `{name}` is not {}: {e}", dtype(name)))
+    }
+
+    fn strings(&self, name: &str) -> anyhow::Result<Vec<String>> {
+        let series = self.column(name)?;
+        Ok(series
+            .str()?
+            .iter()
+            .map(|s| s.unwrap_or_default().to_owned())
+            .collect())
+    }
+
+    fn floats(&self, name: &str) -> anyhow::Result<Vec<f64>> {
+        let series = self.column(name)?;
+        Ok(series
+            .f64()?
+            .iter()
+            .map(|v| v.unwrap_or(f64::NAN))
+            .collect())
+    }
+
+    fn bools(&self, name: &str) -> anyhow::Result<Vec<bool>> {
+        let series = self.column(name)?;
+        let values: Option<Vec<bool>> = series.bool()?.iter().collect();
+        values.ok_or_else(|| anyhow!("column `{name}` has an empty value"))
+    }
+
+    fn ids(&self, name: &str) -> anyhow::Result<Vec<Option<u32>>> {
+        let series = self.column(name)?;
+        Ok(series.u32()?.iter().collect())
+    }
+
+    fn skills(&self, name: &str) -> anyhow::Result<Vec<Skill>> {
+        self.strings(name)?
+            .iter()
+            .enumerate()
+            .map(|(row, code)| {
+                Skill::from_code(code).ok_or_else(|| {
+                    anyhow!("row {row}: `{name}` is {code:?}, expected K, A-D, D-R or D-M")
+                })
+            })
+            .collect()
+    }
+}
+
+/// Labels from a data frame with (at least) [`COLUMNS`], in any order and of any type that
+/// casts to theirs.
+pub fn from_data_frame(df: &DataFrame) -> anyhow::Result<Vec<PossessionLabel>> {
+    let r = Reader { df };
+    let matches = r.strings("match")?;
+    let team = r.strings("team")?;
+    let team_color = r.strings("team_color")?;
+    let robot_id = r.ids("robot_id")?;
+    let t_start = r.floats("t_start_s")?;
+    let t_end = r.floats("t_end_s")?;
+    let log_time = r.column("log_time_start_ns")?;
+    let log_time: Vec<i64> = log_time
+        .i64()?
+        .iter()
+        .map(Option::unwrap_or_default)
+        .collect();
+    let maneuver = r.skills("maneuver")?;
+    let sda = r.skills("sda_skill_at_start")?;
+    let sequence = r.strings("sda_sequence")?;
+    let threat_at_start = r.bools("threat_at_start")?;
+    let threat_any = r.bools("threat_any")?;
+    let aligned = r.bools("aligned_at_kick")?;
+    let e_start = r.floats("e_at_start")?;
+    let e_kick = r.floats("e_at_kick")?;
+    let end = r.strings("end")?;
+    let outcome = r.strings("pass_outcome")?;
+    let target = r.strings("kick_target")?;
+    let receiver_team = r.strings("receiver_team")?;
+    let receiver_id = r.ids("receiver_id")?;
+    let x = r.floats("x_start_m")?;
+    let y = r.floats("y_start_m")?;
+    let side = r.strings("side")?;
+    (0..df.height())
+        .map(|i| {
+            Ok(PossessionLabel {
+                match_name: matches[i].clone(),
+                team: team[i].clone(),
+                team_color: team_color[i].clone(),
+                robot_id: robot_id[i].ok_or_else(|| anyhow!("row {i}: empty `robot_id`"))?,
+                t_start_s: t_start[i],
+                t_end_s: t_end[i],
+                log_time_start_ns: log_time[i],
+                maneuver: maneuver[i],
+                sda_skill_at_start: sda[i],
+                sda_sequence: sequence[i].clone(),
+                threat_at_start: threat_at_start[i],
+                threat_any: threat_any[i],
+                aligned_at_kick: aligned[i],
+                e_at_start: e_start[i],
+                e_at_kick: e_kick[i],
+                end: end[i].clone(),
+                pass_outcome: outcome[i].clone(),
+                kick_target: target[i].clone(),
+                receiver_team: receiver_team[i].clone(),
+                receiver_id: receiver_id[i],
+                x_start_m: x[i],
+                y_start_m: y[i],
+                side: match side[i].as_str() {
+                    "offensive" => Side::Offensive,
+                    "defensive" => Side::Defensive,
+                    other => bail!("row {i}: `side` is {other:?}, expected offensive or defensive"),
+                },
+            })
+        })
+        .collect()
+}
+
+/// Writes labels to `path` as CSV or Parquet (by `format`).
+pub fn write(path: &Path, format: TableFormat, labels: &[PossessionLabel]) -> anyhow::Result<()> {
+    let mut df = to_data_frame(labels)?;
+    let file = File::create(path).with_context(|| format!("creating {}", path.display()))?;
+    match format {
+        TableFormat::Csv => CsvWriter::new(std::io::BufWriter::new(file)).finish(&mut df)?,
+        TableFormat::Parquet => {
+            ParquetWriter::new(file).finish(&mut df)?;
+        }
+    }
+    Ok(())
+}
+
+/// Reads a possession table (CSV or Parquet, by `format`).
+pub fn read(path: &Path, format: TableFormat) -> anyhow::Result<Vec<PossessionLabel>> {
+    let df = match format {
+        TableFormat::Csv => CsvReadOptions::default()
+            .with_has_header(true)
+            .with_schema_overwrite(Some(Arc::new(schema())))
+            .try_into_reader_with_file_path(Some(path.to_path_buf()))?
+            .finish()?,
+        TableFormat::Parquet => ParquetReader::new(File::open(path)?).finish()?,
+    };
+    from_data_frame(&df)
+}
+
+/// The directory name Hive and Spark use for an empty (null) partition value.
+pub const HIVE_DEFAULT_PARTITION: &str = "__HIVE_DEFAULT_PARTITION__";
+
+/// Escapes a Hive partition value as Spark and polars expect: `%XX` for `/ \ = % : " ' # ? *`,
+/// control characters and a leading `.` (hidden files); everything else is kept; an empty value
+/// becomes [`HIVE_DEFAULT_PARTITION`].
+pub fn hive_escape(value: &str) -> String {
+    let mut out = String::with_capacity(value.len());
+    for (i, c) in value.chars().enumerate() {
+        let special = matches!(
+            c,
+            '/' | '\\' | '=' | '%' | ':' | '"' | '\'' | '#' | '?' | '*'
+        ) || c.is_control()
+            || (i == 0 && c == '.');
+        if special {
+            let mut buffer = [0u8; 4];
+            for byte in c.encode_utf8(&mut buffer).bytes() {
+                out.push_str(&format!("%{byte:02X}"));
+            }
+        } else {
+            out.push(c);
+        }
+    }
+    if out.is_empty() {
+        HIVE_DEFAULT_PARTITION.to_owned()
+    } else {
+        out
+    }
+}
+
+/// Writes labels as a Hive-partitioned dataset under `dir`: one
+/// `team=<team>/match=<match>/part-0.parquet` per team and match (replacing what was there),
+/// without the `team` and `match` columns, which the directory names carry. Returns the files
+/// written.
+pub fn write_dataset(dir: &Path, labels: &[PossessionLabel]) -> anyhow::Result<Vec<PathBuf>> {
+    let mut parts: BTreeMap<(&str, &str), Vec<PossessionLabel>> = BTreeMap::new();
+    for label in labels {
+        parts
+            .entry((label.team.as_str(), label.match_name.as_str()))
+            .or_default()
+            .push(label.clone());
+    }
+    let mut written = Vec::new();
+    for ((team, match_name), rows) in parts {
+        let part_dir = dir
+            .join(format!("team={}", hive_escape(team)))
+            .join(format!("match={}", hive_escape(match_name)));
+        fs::create_dir_all(&part_dir)
+            .with_context(|| format!("creating {}", part_dir.display()))?;
+        let mut df = to_data_frame(&rows)?.drop_many(PARTITION_COLUMNS);
+        let path = part_dir.join("part-0.parquet");
+        let file = File::create(&path).with_context(|| format!("creating {}", path.display()))?;
+        ParquetWriter::new(file)
+            .finish(&mut df)
+            .map_err(|e| anyhow!("writing {}: {e}", path.display()))?;
+        written.push(path);
+    }
+    Ok(written)
+}
+
+/// Reads a Hive-partitioned dataset (every `*.parquet` below `dir`, `team` and `match` from
+/// the `team=…/match=…` directories) with a polars lazy scan.
+pub fn read_dataset(dir: &Path) -> anyhow::Result<Vec<PossessionLabel>> {
+    let hive_schema: Schema = PARTITION_COLUMNS
+        .iter()
+        .map(|c| Field::new((*c).into(), DataType::String))
+        .collect();
+    let args = ScanArgsParquet {
+        hive_options: HiveOptions {
+            enabled: Some(true),
+            hive_start_idx: 0,
+            schema: Some(Arc::new(hive_schema)),
+            try_parse_dates: false,
+        },
+        ..Default::default()
+    };
+    let pattern = format!(
+        "{}/**/*.parquet",
+        dir.display().to_string().trim_end_matches('/')
+    );
+    let df = LazyFrame::scan_parquet(PlRefPath::new(pattern), args)?.collect()?;
+    from_data_frame(&df)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::stats::tests::label;
+
+    fn labels() -> Vec<PossessionLabel> {
+        let mut a = label(
+            "RoboTeam Twente",
+            "m/1",
+            Skill::Kick,
+            true,
+            "kick",
+            "pass",
+            "completed",
+        );
+        a.receiver_team = "yellow".into();
+        a.receiver_id = Some(4);
+        let b = label(
+            "ER=Force",
+            "2024",
+            Skill::DribblingMove,
+            false,
+            "stolen",
+            "",
+            "",
+        );
+        let mut c = b.clone();
+        c.match_name = "other, \"quoted\"".into();
+        c.side = Side::Defensive;
+        vec![a, b, c]
+    }
+
+    /// Labels equal up to NaN (which is never equal to itself).
+    fn same(a: &[PossessionLabel], b: &[PossessionLabel]) {
+        let fix = |l: &PossessionLabel| PossessionLabel {
+            e_at_kick: if l.e_at_kick.is_nan() {
+                -1.0
+            } else {
+                l.e_at_kick
+            },
+            ..l.clone()
+        };
+        let a: Vec<_> = a.iter().map(fix).collect();
+        let b: Vec<_> = b.iter().map(fix).collect();
+        assert_eq!(a, b);
+    }
+
+    #[test]
+    fn columns_are_the_field_names() {
+        let json = serde_json::to_value(&labels()[0]).unwrap();
+        let fields: Vec<&String> = json.as_object().unwrap().keys().collect();
+        assert_eq!(fields.len(), COLUMNS.len());
+        for column in COLUMNS {
+            assert!(fields.iter().any(|f| *f == column), "{column}");
+        }
+        let df = to_data_frame(&labels()).unwrap();
+        let names: Vec<String> = df
+            .get_column_names()
+            .iter()
+            .map(|n| n.to_string())
+            .collect();
+        assert_eq!(names, COLUMNS);
+    }
+
+    #[test]
+    fn csv_and_parquet_round_trip() {
+        let dir = tempfile::tempdir().unwrap();
+        for (name, format) in [
+            ("p.csv", TableFormat::Csv),
+            ("p.parquet", TableFormat::Parquet),
+        ] {
+            let path = dir.path().join(name);
+            write(&path, format, &labels()).unwrap();
+            same(&read(&path, format).unwrap(), &labels());
+        }
+    }
+
+    #[test]
+    fn dataset_round_trip() {
+        let dir = tempfile::tempdir().unwrap();
+        let files = write_dataset(dir.path(), &labels()).unwrap();
+        assert_eq!(files.len(), 3);
+        assert!(
+            dir.path()
+                .join("team=ER%3DForce/match=2024/part-0.parquet")
+                .exists()
+        );
+        assert!(
+            dir.path()
+                .join("team=RoboTeam Twente/match=m%2F1/part-0.parquet")
+                .exists()
+        );
+        let mut back = read_dataset(dir.path()).unwrap();
+        back.sort_by(|a, b| (&a.team, &a.match_name).cmp(&(&b.team, &b.match_name)));
+        let mut expected = labels();
+        expected.sort_by(|a, b| (&a.team, &a.match_name).cmp(&(&b.team, &b.match_name)));
+        same(&back, &expected);
+    }
+
+    #[test]
+    fn bad_tables_are_errors() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("bad.csv");
+        fs::write(&path, "match,team\nm,A\n").unwrap();
+        let error = read(&path, TableFormat::Csv).unwrap_err().to_string();
+        assert!(error.contains("team_color"), "{error}");
+        write(&path, TableFormat::Csv, &labels()).unwrap();
+        let text = fs::read_to_string(&path).unwrap().replace(",D-M,", ",X,");
+        fs::write(&path, text).unwrap();
+        let error = read(&path, TableFormat::Csv).unwrap_err().to_string();
+        assert!(error.contains("expected K, A-D"), "{error}");
+        assert!(read(&dir.path().join("missing.parquet"), TableFormat::Parquet).is_err());
+    }
+}
