@@ -1,0 +1,49 @@
+#!/usr/bin/env bash
+# Export check: the possession tables that `ssl-skills label` writes (CSV, Parquet, a Hive
+# dataset) and the reports that `ssl-skills report` writes (CSV, Parquet, JSON) must be
+# readable by independent clients with the documented columns. Installs Python `polars` and
+# `pyarrow` from PyPI into a virtual environment and runs scripts/check-exports.py.
+#
+# Usage: scripts/check-exports.sh [PATH_TO_SSL_SKILLS_BINARY]
+# Exits 0 with a SKIP line only when the package index cannot be reached.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+bin="${1:-}"
+if [[ -z "$bin" ]]; then
+    cargo build --quiet
+    bin="${CARGO_TARGET_DIR:-target}/debug/ssl-skills"
+fi
+[[ -x "$bin" ]] || { echo "check-exports: no binary at $bin" >&2; exit 1; }
+
+work="$(mktemp -d)"
+trap 'rm -rf "$work"' EXIT
+venv="${EXPORTS_VENV:-${XDG_CACHE_HOME:-$HOME/.cache}/ssl-skills-exports-venv}"
+
+if [[ ! -x "$venv/bin/python" ]] || ! "$venv/bin/python" -c 'import polars, pyarrow' 2>/dev/null; then
+    python3 -m venv "$venv"
+    if ! "$venv/bin/pip" install --quiet --disable-pip-version-check \
+        --retries 2 --timeout 30 polars pyarrow >"$work/pip.log" 2>&1; then
+        if grep -qiE "connection|network|resolve|timed out|unreachable|proxy|Temporary failure" "$work/pip.log"; then
+            echo "SKIP: export check: the package index cannot be reached (pip install failed):"
+            tail -n 3 "$work/pip.log"
+            exit 0
+        fi
+        cat "$work/pip.log" >&2
+        echo "check-exports: pip install failed" >&2
+        exit 1
+    fi
+fi
+"$venv/bin/python" -c 'import polars, pyarrow; print("python readers: polars", polars.__version__, "pyarrow", pyarrow.__version__)'
+
+log=fixtures/reference-logs/short-6v6.log
+status=0
+"$bin" --quiet label "$log" -o "$work/possessions.csv" --dataset "$work/dataset" || status=$?
+"$bin" --quiet label "$log" -o "$work/possessions.parquet" || status=$?
+# Exit code 3 (some data skipped) still writes complete outputs.
+[[ $status -eq 0 || $status -eq 3 ]] || { echo "check-exports: label failed ($status)" >&2; exit 1; }
+for format in csv parquet json; do
+    "$bin" --quiet report "$work/possessions.csv" --format "$format" -o "$work/report.$format"
+done
+"$venv/bin/python" scripts/check-exports.py "$work"
+echo "export check: passed"
