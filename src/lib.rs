@@ -8,6 +8,6 @@
 pub mod cli;
 pub mod error;
 pub mod input;
+pub mod output;
 pub mod proto;
-pub mod stats;
 pub mod world;

@@ -27,6 +27,8 @@ const BALL_VEL_RMSE_MPS: f64 = 0.10;
 const ROBOT_POS_RMSE_M: f64 = 0.004;
 /// Robot orientation RMSE limit (rad).
 const ROBOT_THETA_RMSE_RAD: f64 = 0.02;
+/// The largest ball velocity error (m/s) 100 ms after any kick ("settled within 100 ms").
+const SETTLED_VEL_ERROR_MPS: f64 = 0.2;
 /// Held-ball distance from the robot centre along its heading (fixtures README).
 const DRIBBLER_M: f64 = 0.1115;
 
@@ -276,6 +278,11 @@ fn check(acc: &Accuracy) {
     assert!(acc.ball_vel.value() <= BALL_VEL_RMSE_MPS);
     assert!(acc.robot_pos.value() <= ROBOT_POS_RMSE_M);
     assert!(acc.robot_theta.value() <= ROBOT_THETA_RMSE_RAD);
+    assert!(
+        acc.settle.iter().all(|e| *e <= SETTLED_VEL_ERROR_MPS),
+        "{:?}",
+        acc.settle
+    );
 }
 
 #[test]
@@ -288,4 +295,197 @@ fn vision_accuracy_short_6v6() {
     report("short-6v6", &acc);
     check(&acc);
     assert_eq!(acc.settle.len(), kicks.len());
+}
+
+#[test]
+fn vision_accuracy_match_11v11() {
+    let log = fixture("match-11v11.log.gz");
+    let started = std::time::Instant::now();
+    let frames = run_frames(&log, &vision_config(), TimeWindow::default());
+    let elapsed = started.elapsed();
+    let truth = read_truth(&fixture("match-11v11.log.gz.truth.csv.gz"));
+    let kicks = kick_times(&fixture("match-11v11.log.gz.truth.json"));
+    let acc = accuracy(&frames, &truth, &kicks);
+    report("match-11v11", &acc);
+    eprintln!("match-11v11: {} frames in {elapsed:.2?}", frames.len());
+    check(&acc);
+    assert_eq!(acc.settle.len(), kicks.len());
+    // Nothing inside the unrecorded half-time break.
+    let gap = frames
+        .windows(2)
+        .map(|w| w[1].log_time_ns - w[0].log_time_ns)
+        .max()
+        .unwrap();
+    assert!(gap > 200_000_000_000, "the 300 s break is skipped");
+    assert!(frames.iter().all(|f| f.geometry.field_length_m == 12.0));
+}
+
+/// Agreement statistics of two frame sequences on the same grid.
+#[derive(Debug, Default)]
+struct Agreement {
+    ball_pos: Vec<f64>,
+    robot_pos: Rms,
+    robot_theta: Rms,
+    frames: u64,
+}
+
+fn agreement(a: &[Frame], b: &[Frame]) -> Agreement {
+    let mut out = Agreement::default();
+    let by_time: BTreeMap<i64, &Frame> = b.iter().map(|f| (f.log_time_ns, f)).collect();
+    for fa in a {
+        let Some(fb) = by_time.get(&fa.log_time_ns) else {
+            continue;
+        };
+        out.frames += 1;
+        if let (Some(ba), Some(bb)) = (&fa.ball, &fb.ball) {
+            out.ball_pos.push((ba.pos - bb.pos).norm());
+        }
+        for ra in &fa.robots {
+            if let Some(rb) = fb.robot(ra.key) {
+                out.robot_pos.add((ra.pos - rb.pos).norm_squared());
+                out.robot_theta
+                    .add(wrap(ra.theta_rad - rb.theta_rad).powi(2));
+            }
+        }
+    }
+    out.ball_pos.sort_by(f64::total_cmp);
+    out
+}
+
+#[test]
+fn tracker_and_vision_agree_on_match_11v11() {
+    let log = fixture("match-11v11.log.gz");
+    let window = TimeWindow {
+        from_s: Some(0.0),
+        to_s: Some(120.0),
+    };
+    let tracker = run_frames(
+        &log,
+        &WorldConfig {
+            source: SourceChoice::Tracker,
+            ..Default::default()
+        },
+        window,
+    );
+    let vision = run_frames(&log, &vision_config(), window);
+    let auto = run_frames(&log, &WorldConfig::default(), window);
+    assert_eq!(auto.len(), tracker.len(), "auto takes the tracker");
+    let agree = agreement(&tracker, &vision);
+    let median = agree.ball_pos[agree.ball_pos.len() / 2];
+    let p95 = agree.ball_pos[agree.ball_pos.len() * 95 / 100];
+    eprintln!(
+        "tracker vs vision (match-11v11, 0–120 s, {} frames): ball position difference median \
+         {:.2} mm, 95th percentile {:.2} mm; robot position RMS difference {:.2} mm, \
+         orientation {:.4} rad",
+        agree.frames,
+        median * 1000.0,
+        p95 * 1000.0,
+        agree.robot_pos.value() * 1000.0,
+        agree.robot_theta.value()
+    );
+    assert!(agree.frames > 7000);
+    // Tracker error σ 0.8 mm / 0.004 rad, vision estimates 2 mm / 0.01 rad.
+    assert!(median < 0.005);
+    assert!(agree.robot_pos.value() < 0.005);
+    assert!(agree.robot_theta.value() < 0.02);
+}
+
+#[test]
+fn frames_are_regular_and_carry_referee_and_geometry() {
+    let frames = run_frames(
+        &fixture("short-6v6.log"),
+        &vision_config(),
+        TimeWindow::default(),
+    );
+    let period = frames[1].log_time_ns - frames[0].log_time_ns;
+    assert_eq!(period, 16_666_667);
+    assert!(
+        frames
+            .windows(2)
+            .all(|w| w[1].log_time_ns - w[0].log_time_ns == period)
+    );
+    assert_eq!(frames[0].t_s, 0.0);
+    let last = frames.last().unwrap();
+    assert_eq!(last.referee.yellow_name, "ER-Force");
+    assert_eq!(last.referee.blue_name, "ZJUNlict");
+    assert_eq!(last.referee.blue_score, 1);
+    assert!(frames.iter().any(|f| f.referee.running));
+    assert!(frames.iter().all(|f| f.geometry.field_length_m == 9.0));
+    assert!(
+        frames
+            .iter()
+            .all(|f| f.robots.windows(2).all(|w| w[0].key < w[1].key))
+    );
+}
+
+#[test]
+fn frames_command_writes_csv_and_parquet() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("frames.csv");
+    let log = fixture("short-6v6.log");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_ssl-skills"))
+        .args(["frames", log.to_str().unwrap(), "-o", csv.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("from vision"), "{stderr}");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some("t_s,log_time_ns,object,team,robot_id,x_m,y_m,theta_rad,vx_mps,vy_mps,visible")
+    );
+    let all = text.lines().count();
+    let running_csv = dir.path().join("running.csv");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_ssl-skills"))
+        .args([
+            "frames",
+            log.to_str().unwrap(),
+            "-o",
+            running_csv.to_str().unwrap(),
+            "--running",
+            "--rate",
+            "30",
+        ])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let running = std::fs::read_to_string(&running_csv)
+        .unwrap()
+        .lines()
+        .count();
+    assert!(running > 1 && running < all / 2, "{running} of {all}");
+
+    let parquet = dir.path().join("frames.parquet");
+    let gz = fixture("match-11v11.log.gz");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_ssl-skills"))
+        .args([
+            "frames",
+            gz.to_str().unwrap(),
+            "-o",
+            parquet.to_str().unwrap(),
+            "--to",
+            "10",
+        ])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("using tracker source TIGERs AutoRef"),
+        "{stderr}"
+    );
+    let bytes = std::fs::read(&parquet).unwrap();
+    assert_eq!(&bytes[..4], b"PAR1");
+
+    let bad = std::process::Command::new(env!("CARGO_BIN_EXE_ssl-skills"))
+        .args(["frames", log.to_str().unwrap(), "-o", "frames.txt"])
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(1));
 }

@@ -4,13 +4,11 @@
 //! Exit codes: 0 success, 1 error, 2 usage error, 3 finished but some data was skipped (with
 //! `--strict`, skipped data is an error instead).
 
-mod compare;
 mod convert;
 mod dump;
+mod frames;
 mod info;
-mod label;
 mod progress;
-mod report;
 
 use std::io::{self, IsTerminal as _};
 use std::path::PathBuf;
@@ -56,15 +54,9 @@ enum Command {
     /// Convert between SSL logs and MCAP recordings, by the output's extension: `.mcap`, `.log`
     /// (with an index) or `.log.gz`.
     Convert(convert::ConvertArgs),
-    /// Label every possession of logs or MCAP recordings and write the possession table
-    /// (`-o FILE.csv|.parquet`) or a Hive-partitioned Parquet dataset (`--dataset DIR`).
-    Label(label::LabelArgs),
-    /// The main job: the paper's Table 1 per team and match (Success/Total, rate with a 95 %
-    /// interval, P + Pass per skill) from logs, MCAP, possession tables or datasets.
-    Report(report::ReportArgs),
-    /// Compare success rates of a baseline and a candidate set of inputs per team and skill,
-    /// with a z-test or Fisher's exact test and a statement of what is significant.
-    Compare(compare::CompareArgs),
+    /// Write the world model's frames (ball, robots; from the tracker or the filtered cameras)
+    /// as a CSV or Parquet table, one row per object and frame.
+    Frames(frames::FramesArgs),
 }
 
 /// Options that select part of an input: by time, and MCAP channels by topic.
@@ -216,9 +208,7 @@ pub fn main() -> ExitCode {
         Command::Info(args) => info::run(&context, args),
         Command::Dump(args) => dump::run(&context, args),
         Command::Convert(args) => convert::run(&context, args),
-        Command::Label(args) => label::run(&context, args),
-        Command::Report(args) => report::run(&context, args),
-        Command::Compare(args) => compare::run(&context, args),
+        Command::Frames(args) => frames::run(&context, args),
     };
     match result {
         Ok(Outcome::Success) => ExitCode::SUCCESS,

@@ -367,6 +367,11 @@ impl<I> Frames<I> {
         &self.builder
     }
 
+    /// The message iterator (e.g. for progress).
+    pub fn messages(&self) -> &I {
+        &self.messages
+    }
+
     /// The message iterator (for its diagnostics) and the builder (for its stats).
     pub fn into_parts(self) -> (I, FrameBuilder) {
         (self.messages, self.builder)

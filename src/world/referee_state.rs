@@ -34,14 +34,12 @@ pub fn is_running(stage: i32, command: i32) -> bool {
 #[derive(Clone, Debug, Default)]
 pub struct RefereeTracker {
     state: RefereeState,
-    seen: bool,
 }
 
 impl RefereeTracker {
     /// Takes one referee message. Fields a message leaves out keep their previous value.
     pub fn push(&mut self, referee: &proto::Referee) {
         let state = &mut self.state;
-        self.seen = true;
         if let Some(stage) = referee.stage {
             state.stage = stage;
         }
@@ -88,11 +86,6 @@ impl RefereeTracker {
 
     pub fn state(&self) -> &RefereeState {
         &self.state
-    }
-
-    /// Whether any referee message was seen.
-    pub fn seen(&self) -> bool {
-        self.seen
     }
 }
 

@@ -240,8 +240,9 @@ impl Candidate {
             return false;
         };
         let dt = (t - t_last).abs();
+        let span = self.points.first().map_or(0.0, |p| t_last - p.0);
         let expected = match self.fit(config.measurement_sigma_m, 0.0) {
-            Some(fit) if self.points.len() >= 2 => fit.pos + fit.vel * (t - fit.t),
+            Some(fit) if span >= MIN_FIT_SPAN_S => fit.pos + fit.vel * (t - fit.t),
             _ => {
                 return (z - z_last).norm() <= config.max_speed_mps * dt + CANDIDATE_TOLERANCE_M;
             }
@@ -313,7 +314,7 @@ impl BallFilter {
                 track.last_seen = track.t;
                 let speed = track.vel.norm();
                 let since_restart = track.t - track.restart_t;
-                if m.near_robot || speed > track.v0 {
+                if speed > track.v0 {
                     track.v0 = speed;
                 } else if since_restart < KICK_SPEED_REFINE_S
                     && speed > self.model.k_switch * track.v0
@@ -506,6 +507,27 @@ mod tests {
                 o.3
             );
         }
+    }
+
+    #[test]
+    fn kick_seen_by_two_cameras_at_once_is_followed() {
+        // In a camera overlap the ball comes twice, 0.4 ms apart: pairs must join one
+        // candidate instead of each pair giving a wild velocity.
+        let mut filter = BallFilter::new(BallFilterConfig::default());
+        let mut noise = Noise(13);
+        let mut last = None;
+        for t in frames(60).flat_map(|t| [t, t + 0.0004]) {
+            let (pos, vel) = truth(t, 0.5, 3.0);
+            filter.update(BallMeasurement {
+                t,
+                pos: pos + Vector2::new(noise.normal(0.002), noise.normal(0.002)),
+                near_robot: false,
+            });
+            last = filter.state_at(t).map(|s| (s, vel));
+        }
+        let (state, vel) = last.unwrap();
+        assert!(state.visible);
+        assert!((state.vel - vel).norm() < 0.1, "{:?} vs {vel:?}", state.vel);
     }
 
     #[test]

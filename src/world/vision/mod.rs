@@ -98,7 +98,6 @@ pub struct VisionWorld {
     /// Ball detections released by the reorder buffer, in time order, not yet filtered.
     ball_queue: VecDeque<BallMeasurement>,
     robots: BTreeMap<RobotKey, RobotTrack>,
-    most_robots_per_team: usize,
     stats: VisionStats,
 }
 
@@ -126,7 +125,6 @@ impl VisionWorld {
             ball: BallFilter::new(ball),
             ball_queue: VecDeque::new(),
             robots: BTreeMap::new(),
-            most_robots_per_team: 0,
             stats: VisionStats::default(),
         }
     }
@@ -140,16 +138,6 @@ impl VisionWorld {
             ball: self.ball.stats(),
             ..self.stats
         }
-    }
-
-    /// The most robots of one team seen in one camera packet (suggests the division).
-    pub fn most_robots_per_team(&self) -> usize {
-        self.most_robots_per_team
-    }
-
-    /// Whether any camera packet was taken.
-    pub fn has_packets(&self) -> bool {
-        self.stats.packets > 0
     }
 
     /// Takes one detection frame received at `receive_s` (world seconds); `epoch_s` is the
@@ -181,7 +169,6 @@ impl VisionWorld {
             (Team::Yellow, &detection.robots_yellow),
             (Team::Blue, &detection.robots_blue),
         ] {
-            self.most_robots_per_team = self.most_robots_per_team.max(list.len());
             for robot in list {
                 let c = confidence(robot.confidence);
                 if c.is_nan() {

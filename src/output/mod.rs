@@ -1,0 +1,5 @@
+//! Output: tables written from the pipeline's results (CSV by hand for fast, deterministic
+//! text; Parquet through polars). Last stage of the pipeline (input → world → events → labels
+//! → stats → **output**); it may read the types of every earlier stage and nothing reads it.
+
+pub mod frames_table;
