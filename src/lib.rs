@@ -10,4 +10,5 @@ pub mod error;
 pub mod input;
 pub mod output;
 pub mod proto;
+pub mod stats;
 pub mod world;

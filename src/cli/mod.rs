@@ -4,11 +4,14 @@
 //! Exit codes: 0 success, 1 error, 2 usage error, 3 finished but some data was skipped (with
 //! `--strict`, skipped data is an error instead).
 
+mod compare;
 mod convert;
 mod dump;
 mod frames;
 mod info;
+mod label;
 mod progress;
+mod report;
 
 use std::io::{self, IsTerminal as _};
 use std::path::PathBuf;
@@ -57,6 +60,15 @@ enum Command {
     /// Write the world model's frames (ball, robots; from the tracker or the filtered cameras)
     /// as a CSV or Parquet table, one row per object and frame.
     Frames(frames::FramesArgs),
+    /// Label every possession of logs or MCAP recordings and write the possession table
+    /// (`-o FILE.csv|.parquet`) or a Hive-partitioned Parquet dataset (`--dataset DIR`).
+    Label(label::LabelArgs),
+    /// The main job: the paper's Table 1 per team and match (Success/Total, rate with a 95 %
+    /// interval, P + Pass per skill) from logs, MCAP, possession tables or datasets.
+    Report(report::ReportArgs),
+    /// Compare success rates of a baseline and a candidate set of inputs per team and skill,
+    /// with a z-test or Fisher's exact test and a statement of what is significant.
+    Compare(compare::CompareArgs),
 }
 
 /// Options that select part of an input: by time, and MCAP channels by topic.
@@ -209,6 +221,9 @@ pub fn main() -> ExitCode {
         Command::Dump(args) => dump::run(&context, args),
         Command::Convert(args) => convert::run(&context, args),
         Command::Frames(args) => frames::run(&context, args),
+        Command::Label(args) => label::run(&context, args),
+        Command::Report(args) => report::run(&context, args),
+        Command::Compare(args) => compare::run(&context, args),
     };
     match result {
         Ok(Outcome::Success) => ExitCode::SUCCESS,
