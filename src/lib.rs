@@ -6,9 +6,13 @@
 //! every other module is a library that knows nothing about files it was not handed.
 
 pub mod cli;
+pub mod config;
 pub mod error;
+pub mod events;
 pub mod input;
+pub mod labels;
 pub mod output;
+pub mod pipeline;
 pub mod proto;
 pub mod stats;
 pub mod world;

@@ -11,5 +11,11 @@ mod it_mcap;
 #[path = "it_world.rs"]
 mod it_world;
 
+#[path = "it_events.rs"]
+mod it_events;
+
 #[path = "it_stats.rs"]
 mod it_stats;
+
+#[path = "it_labels.rs"]
+mod it_labels;

@@ -97,7 +97,7 @@ pub(super) fn run(context: &Context, args: &FramesArgs) -> anyhow::Result<Outcom
         },
         tracker: args.tracker.clone(),
         rate_hz: args.rate,
-        ..WorldConfig::default()
+        ..context.config.world.clone()
     };
     let stdin = args.input.as_os_str() == "-";
     if config.source != SourceChoice::Vision && !stdin {

@@ -5,8 +5,10 @@
 //! `--strict`, skipped data is an error instead).
 
 mod compare;
+mod config_cmd;
 mod convert;
 mod dump;
+mod events;
 mod frames;
 mod info;
 mod label;
@@ -45,6 +47,10 @@ struct GlobalArgs {
     /// instead of warning and exiting with code 3.
     #[arg(long, global = true)]
     strict: bool,
+    /// Read thresholds from this TOML file (see `ssl-skills config --default`); fields left
+    /// out keep their defaults.
+    #[arg(long, global = true, value_name = "FILE")]
+    config: Option<PathBuf>,
 }
 
 #[derive(Debug, Subcommand)]
@@ -69,6 +75,11 @@ enum Command {
     /// Compare success rates of a baseline and a candidate set of inputs per team and skill,
     /// with a z-test or Fisher's exact test and a statement of what is significant.
     Compare(compare::CompareArgs),
+    /// Find touches, kicks, possessions, passes and shots, and write them as a table (CSV,
+    /// Parquet or JSON lines), one row per event.
+    Events(events::EventsArgs),
+    /// Print the configuration (every threshold with its default) as TOML.
+    Config(config_cmd::ConfigArgs),
 }
 
 /// Options that select part of an input: by time, and MCAP channels by topic.
@@ -123,6 +134,8 @@ struct Context {
     quiet: bool,
     strict: bool,
     progress_visible: bool,
+    /// Every threshold (defaults, or `--config FILE`).
+    config: crate::config::Config,
 }
 
 impl Context {
@@ -211,16 +224,29 @@ pub fn main() -> ExitCode {
             return ExitCode::from(code);
         }
     };
+    let config = match &cli.global.config {
+        Some(path) => match crate::config::Config::load(path) {
+            Ok(config) => config,
+            Err(error) => {
+                eprintln!("error: {error:#}");
+                return ExitCode::from(2);
+            }
+        },
+        None => crate::config::Config::default(),
+    };
     let context = Context {
         quiet: cli.global.quiet,
         strict: cli.global.strict,
         progress_visible: !cli.global.quiet && io::stderr().is_terminal(),
+        config,
     };
     let result = match &cli.command {
         Command::Info(args) => info::run(&context, args),
         Command::Dump(args) => dump::run(&context, args),
         Command::Convert(args) => convert::run(&context, args),
         Command::Frames(args) => frames::run(&context, args),
+        Command::Events(args) => events::run(&context, args),
+        Command::Config(args) => config_cmd::run(&context, args),
         Command::Label(args) => label::run(&context, args),
         Command::Report(args) => report::run(&context, args),
         Command::Compare(args) => compare::run(&context, args),

@@ -2,4 +2,8 @@
 //! text; Parquet through polars). Last stage of the pipeline (input → world → events → labels
 //! → stats → **output**); it may read the types of every earlier stage and nothing reads it.
 
+pub mod events_table;
 pub mod frames_table;
+pub mod plot;
+pub mod possessions;
+pub mod report;
