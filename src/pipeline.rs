@@ -134,8 +134,10 @@ pub fn detect_events(
     let mut events = Vec::new();
     let mut frames = 0u64;
     while let Some(message) = messages.next() {
-        if let Message::Referee(referee) = &message.message {
-            crosscheck.push_referee(referee);
+        match &message.message {
+            Message::Referee(referee) => crosscheck.push_referee(referee),
+            Message::Tracker(packet) => crosscheck.push_tracker(packet),
+            _ => {}
         }
         builder.push(&message);
         while let Some(frame) = builder.pop_frame() {

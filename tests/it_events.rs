@@ -220,6 +220,17 @@ fn last_touches_agree_with_the_referees_game_events() {
             (left, goals),
             "{name}"
         );
+        // The tracker of match-11v11 reports every kick (kicked_ball); we find each.
+        let kicks = if name.starts_with("match") {
+            truth["kicks"].as_array().unwrap().len() as u32
+        } else {
+            0
+        };
+        assert_eq!(
+            (check.tracker_kicks, check.tracker_kicks_agree),
+            (kicks, kicks),
+            "{name}"
+        );
         // Team possession shares add up to the running time.
         let t = run.team_possession;
         assert!(t.yellow_s > 0.0 && t.blue_s > 0.0, "{name}: {t:?}");

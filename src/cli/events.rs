@@ -58,7 +58,7 @@ pub(super) fn run(context: &Context, args: &EventsArgs) -> anyhow::Result<Outcom
         };
         let check = run.crosscheck;
         eprintln!(
-            "{label}: {} touches, {} kicks, {} possessions; team possession yellow {:.0} %, blue {:.0} %, contested {:.0} %, nobody {:.0} % of {running:.1} s running; referee cross-check: ball left field by the robot we saw last {}/{}, goals {}/{}",
+            "{label}: {} touches, {} kicks, {} possessions; team possession yellow {:.0} %, blue {:.0} %, contested {:.0} %, nobody {:.0} % of {running:.1} s running; cross-checks: ball left field by the robot we saw last {}/{}, goals {}/{}, tracker kicks we found {}/{}",
             count(|e| matches!(e, Event::Touch(_))),
             count(|e| matches!(e, Event::Kick(_))),
             count(|e| matches!(e, Event::Possession(_))),
@@ -70,6 +70,8 @@ pub(super) fn run(context: &Context, args: &EventsArgs) -> anyhow::Result<Outcom
             check.ball_left_field,
             check.goals_agree,
             check.goals,
+            check.tracker_kicks_agree,
+            check.tracker_kicks,
         );
     }
     Ok(context.report(&args.input, &run.diagnostics))

@@ -1,14 +1,20 @@
-//! Cross-checks of our last-touch attribution against the referee's game events: the robot a
+//! Cross-checks of our events against what the log's own sources say: the robot a referee
 //! `BallLeftField` event names (`by_team`, `by_bot`) and the one a `Goal` names (`kicking_team`,
-//! `kicking_bot`) should be the last robot we saw touch or kick the ball before the event. The
-//! autorefs are not perfect either (game-controller issue 152), so this is a check, not a truth.
+//! `kicking_bot`) should be the last robot we saw touch or kick the ball before the event; a
+//! tracker's `kicked_ball` (sources with the DETECT_KICKED_BALLS capability) should match one of
+//! our kicks (same robot, start within [`KICK_MATCH_S`]). The autorefs are not perfect either
+//! (game-controller issue 152), so this is a check, not a truth.
 
 use std::collections::BTreeSet;
 
 use serde::Serialize;
 
 use super::types::Event;
-use crate::proto::{Referee, game_event};
+use crate::proto::{Referee, TrackerWrapperPacket, game_event};
+
+/// A tracker kick and ours are the same when they start this close (s): the kick-time
+/// tolerance the detectors are held to.
+pub const KICK_MATCH_S: f64 = 0.05;
 use crate::world::{RobotKey, Team};
 
 /// One attribution by the referee.
@@ -29,6 +35,9 @@ pub struct CrossCheckSummary {
     /// `Goal` events naming a kicking robot, and how many name the robot we saw last.
     pub goals: u32,
     pub goals_agree: u32,
+    /// Kicks the tracker reported (`kicked_ball`), and how many we found too.
+    pub tracker_kicks: u32,
+    pub tracker_kicks_agree: u32,
 }
 
 /// Collects the referee's attributions and compares them with our events.
@@ -38,6 +47,10 @@ pub struct RefereeCrossCheck {
     claims: Vec<Claim>,
     /// (time, robot) of every touch and kick, in time order.
     touches: Vec<(i64, RobotKey)>,
+    /// Start time (ns) and kicker of every kick the tracker reported.
+    tracker_kicks: Vec<(i64, Option<RobotKey>)>,
+    /// Start time (ns) and kicker of every kick we found.
+    kicks: Vec<(i64, RobotKey)>,
 }
 
 fn team(value: Option<i32>) -> Option<Team> {
@@ -82,11 +95,39 @@ impl RefereeCrossCheck {
         }
     }
 
+    /// Takes a tracker packet (each kick is reported in many frames with one start time: it
+    /// counts once).
+    pub fn push_tracker(&mut self, packet: &TrackerWrapperPacket) {
+        let Some(kick) = packet
+            .tracked_frame
+            .as_ref()
+            .and_then(|f| f.kicked_ball.as_ref())
+        else {
+            return;
+        };
+        let Some(start) = kick.start_timestamp else {
+            return;
+        };
+        let start_ns = (start * 1e9).round() as i64;
+        if self.tracker_kicks.iter().any(|(t, _)| *t == start_ns) {
+            return;
+        }
+        let robot = kick.robot_id.as_ref().and_then(|r| {
+            team(r.team)
+                .zip(r.id)
+                .map(|(team, id)| RobotKey { team, id })
+        });
+        self.tracker_kicks.push((start_ns, robot));
+    }
+
     /// Takes one of our events.
     pub fn push_event(&mut self, event: &Event) {
         match event {
             Event::Touch(t) => self.touches.push((t.log_time_ns, t.robot)),
-            Event::Kick(k) => self.touches.push((k.log_time_ns, k.kicker)),
+            Event::Kick(k) => {
+                self.touches.push((k.log_time_ns, k.kicker));
+                self.kicks.push((k.log_time_ns, k.kicker));
+            }
             Event::Possession(_) => {}
         }
     }
@@ -110,6 +151,14 @@ impl RefereeCrossCheck {
                 summary.ball_left_field += 1;
                 summary.ball_left_field_agree += agree;
             }
+        }
+        for (start_ns, robot) in &self.tracker_kicks {
+            summary.tracker_kicks += 1;
+            let found = self.kicks.iter().any(|(t, kicker)| {
+                ((t - start_ns) as f64 * 1e-9).abs() <= KICK_MATCH_S
+                    && robot.is_none_or(|r| r == *kicker)
+            });
+            summary.tracker_kicks_agree += u32::from(found);
         }
         summary
     }
