@@ -71,7 +71,11 @@ fn scores(name: &str) -> (f64, f64) {
     }
     let right: usize = (0..4).map(|i| confusion[i][i]).sum();
     let n = truth.len() as f64;
-    eprintln!("{name}: maneuver {right}/{}, threat_at_start {threat_right}/{}", truth.len(), truth.len());
+    eprintln!(
+        "{name}: maneuver {right}/{}, threat_at_start {threat_right}/{}",
+        truth.len(),
+        truth.len()
+    );
     (right as f64 / n, threat_right as f64 / n)
 }
 
