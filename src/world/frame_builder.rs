@@ -140,9 +140,9 @@ impl FrameBuilder {
             self.last_receive_ns = receive_ns;
             receive_ns
         });
-        if receive_ns < self.last_receive_ns {
-            // Receive order is guaranteed by the log format; an earlier stamp is taken as now.
-        } else {
+        // Receive order is guaranteed by the log format; an earlier stamp does not move the
+        // clock back.
+        if receive_ns >= self.last_receive_ns {
             if s_from_ns(receive_ns - self.last_receive_ns) > RECORDING_GAP_S {
                 self.emit(self.world_s(self.last_receive_ns));
                 let behind = receive_ns - self.next_frame_ns;
