@@ -275,9 +275,7 @@ mod tests {
         let keeper = robot(Team::Blue, 0, 5.8, 0.0);
         let guarded = world(vec![shooter, keeper]);
         let mut open = world(vec![shooter]);
-        for w in [&mut open] {
-            w.ball.as_mut().unwrap().pos = Vector2::new(3.11, 0.0);
-        }
+        open.ball.as_mut().unwrap().pos = Vector2::new(3.11, 0.0);
         let mut guarded = guarded;
         guarded.ball.as_mut().unwrap().pos = Vector2::new(3.11, 0.0);
         let e_guarded = evaluate_shot(&guarded, PASSER, 1.0, &config);
