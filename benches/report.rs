@@ -154,6 +154,22 @@ fn main() {
     let zcat = time("zcat", &[game_str]);
     let binary = env!("CARGO_BIN_EXE_ssl-skills");
     let report = time(binary, &["--quiet", "report", "--format", "json", game_str]);
+    // What the timed command produced: the possessions it labelled (the reference match has
+    // 56, so about COPIES × 56 show that every copy was analysed).
+    let json = Command::new(binary)
+        .args([
+            "--quiet", "report", "--format", "json", "--by", "team", game_str,
+        ])
+        .output()
+        .expect("report runs");
+    let rows: serde_json::Value = serde_json::from_slice(&json.stdout).expect("report JSON");
+    let possessions: u64 = rows
+        .as_array()
+        .into_iter()
+        .flatten()
+        .filter(|r| r["skill"] == "overall")
+        .filter_map(|r| r["uses"].as_u64())
+        .sum();
     let mb = |bytes: u64, s: f64| bytes as f64 / 1e6 / s;
     let date = Command::new("date")
         .arg("+%Y-%m-%d")
@@ -202,8 +218,10 @@ fn main() {
     }
     let _ = writeln!(
         text,
-        "\nTarget: `report` within 2× of plain inflation. One file is labelled on one core; \
-         several files are labelled in parallel, one per core."
+        "\n`report` labelled {possessions} possessions (the reference match has 56; × {COPIES} = \
+         {}). Target: `report` within 2× of plain inflation. One file is labelled on one core; \
+         several files are labelled in parallel, one per core.",
+        56 * COPIES
     );
     print!("{text}");
     let out = std::env::var_os("REPORT_BENCH_OUT")
