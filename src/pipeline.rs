@@ -11,7 +11,7 @@ use crate::events::{Event, EventDetector};
 use crate::input::Message;
 use crate::input::{MessageStream, OpenOptions, open};
 use crate::labels::{Labeler, PossessionLabel};
-use crate::world::FrameBuilder;
+use crate::world::{Frame, FrameBuilder};
 
 /// What labelling one input produced.
 #[derive(Debug)]
@@ -40,48 +40,28 @@ pub fn match_name(path: &Path) -> String {
     name
 }
 
-/// Labels every possession of an input. `on_progress` gets the bytes read so far and the
-/// input's size.
-pub fn label_log(
+/// Streams an input through the world model: `on_message` sees every message, `on_frame`
+/// every frame (in order), `on_progress` the bytes read so far and the input's size. Returns the
+/// input's diagnostics.
+fn stream_frames(
     path: &Path,
     options: &OpenOptions,
     config: &Config,
     on_progress: &mut dyn FnMut(u64, Option<u64>),
-) -> anyhow::Result<LabelRun> {
+    on_message: &mut dyn FnMut(&Message),
+    on_frame: &mut dyn FnMut(Frame),
+) -> anyhow::Result<Diagnostics> {
     let records =
         open(path, options.clone()).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
     let total = records.info().file_bytes;
     let mut messages = MessageStream::new(records);
     let mut builder = FrameBuilder::new(config.world.clone());
-    let mut detector = EventDetector::new(config.events.clone());
-    let mut labeler = Labeler::new(
-        match_name(path),
-        config.events.clone(),
-        config.labels.clone(),
-    );
-    let mut events = Vec::new();
     let mut frames = 0u64;
-    let mut teams = (String::new(), String::new());
-    let mut step = |frame: crate::world::Frame,
-                    detector: &mut EventDetector,
-                    labeler: &mut Labeler,
-                    events: &mut Vec<Event>| {
-        detector.push(&frame, events);
-        if !frame.referee.yellow_name.is_empty() {
-            teams = (
-                frame.referee.yellow_name.clone(),
-                frame.referee.blue_name.clone(),
-            );
-        }
-        labeler.push_frame(frame);
-        for event in events.drain(..) {
-            labeler.push_event(&event);
-        }
-    };
     while let Some(message) = messages.next() {
+        on_message(&message.message);
         builder.push(&message);
         while let Some(frame) = builder.pop_frame() {
-            step(frame, &mut detector, &mut labeler, &mut events);
+            on_frame(frame);
             frames += 1;
             if frames.is_multiple_of(PROGRESS_EVERY_FRAMES) {
                 on_progress(messages.records().bytes_consumed(), total);
@@ -90,16 +70,55 @@ pub fn label_log(
     }
     builder.finish();
     while let Some(frame) = builder.pop_frame() {
-        step(frame, &mut detector, &mut labeler, &mut events);
+        on_frame(frame);
     }
+    on_progress(messages.records().bytes_consumed(), total);
+    Ok(messages.into_records().into_diagnostics())
+}
+
+/// Labels every possession of an input. `on_progress` gets the bytes read so far and the
+/// input's size.
+pub fn label_log(
+    path: &Path,
+    options: &OpenOptions,
+    config: &Config,
+    on_progress: &mut dyn FnMut(u64, Option<u64>),
+) -> anyhow::Result<LabelRun> {
+    let mut detector = EventDetector::new(config.events.clone());
+    let mut labeler = Labeler::new(
+        match_name(path),
+        config.events.clone(),
+        config.labels.clone(),
+    );
+    let mut events = Vec::new();
+    let mut teams = (String::new(), String::new());
+    let diagnostics = stream_frames(
+        path,
+        options,
+        config,
+        on_progress,
+        &mut |_| {},
+        &mut |frame| {
+            detector.push(&frame, &mut events);
+            if !frame.referee.yellow_name.is_empty() {
+                teams = (
+                    frame.referee.yellow_name.clone(),
+                    frame.referee.blue_name.clone(),
+                );
+            }
+            labeler.push_frame(frame);
+            for event in events.drain(..) {
+                labeler.push_event(&event);
+            }
+        },
+    )?;
     detector.finish(&mut events);
     for event in events.drain(..) {
         labeler.push_event(&event);
     }
-    on_progress(messages.records().bytes_consumed(), total);
     Ok(LabelRun {
         labels: labeler.finish(),
-        diagnostics: messages.into_records().into_diagnostics(),
+        diagnostics,
         teams,
     })
 }
@@ -109,7 +128,7 @@ pub fn label_log(
 pub struct EventRun {
     /// Every event, in the order the detector settled them.
     pub events: Vec<Event>,
-    /// How our last-touch attributions compare with the referee's game events.
+    /// How our events compare with the referee's game events and the tracker's kicks.
     pub crosscheck: CrossCheckSummary,
     /// Time in each team-possession state while the game ran.
     pub team_possession: TeamPossessionTime,
@@ -123,47 +142,34 @@ pub fn detect_events(
     config: &Config,
     on_progress: &mut dyn FnMut(u64, Option<u64>),
 ) -> anyhow::Result<EventRun> {
-    let records =
-        open(path, options.clone()).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
-    let total = records.info().file_bytes;
-    let mut messages = MessageStream::new(records);
-    let mut builder = FrameBuilder::new(config.world.clone());
     let mut detector = EventDetector::new(config.events.clone());
     let mut crosscheck = RefereeCrossCheck::default();
     let mut team_possession = TeamPossession::default();
     let mut events = Vec::new();
-    let mut frames = 0u64;
-    while let Some(message) = messages.next() {
-        match &message.message {
+    let diagnostics = stream_frames(
+        path,
+        options,
+        config,
+        on_progress,
+        &mut |message| match message {
             Message::Referee(referee) => crosscheck.push_referee(referee),
             Message::Tracker(packet) => crosscheck.push_tracker(packet),
             _ => {}
-        }
-        builder.push(&message);
-        while let Some(frame) = builder.pop_frame() {
+        },
+        &mut |frame| {
             team_possession.push(&frame, &config.events);
             detector.push(&frame, &mut events);
-            frames += 1;
-            if frames.is_multiple_of(PROGRESS_EVERY_FRAMES) {
-                on_progress(messages.records().bytes_consumed(), total);
-            }
-        }
-    }
-    builder.finish();
-    while let Some(frame) = builder.pop_frame() {
-        team_possession.push(&frame, &config.events);
-        detector.push(&frame, &mut events);
-    }
+        },
+    )?;
     detector.finish(&mut events);
     for event in &events {
         crosscheck.push_event(event);
     }
-    on_progress(messages.records().bytes_consumed(), total);
     Ok(EventRun {
         events,
         crosscheck: crosscheck.summary(),
         team_possession: team_possession.time(),
-        diagnostics: messages.into_records().into_diagnostics(),
+        diagnostics,
     })
 }
 
