@@ -9,31 +9,11 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-bin="${1:-}"
-if [[ -z "$bin" ]]; then
-    cargo build --quiet
-    bin="${CARGO_TARGET_DIR:-target}/debug/ssl-skills"
-fi
-[[ -x "$bin" ]] || { echo "check-exports: no binary at $bin" >&2; exit 1; }
-
-work="$(mktemp -d)"
-trap 'rm -rf "$work"' EXIT
+# shellcheck source=scripts/python-env.sh
+source scripts/python-env.sh
+check_setup check-exports "${1:-}"
 venv="${EXPORTS_VENV:-${XDG_CACHE_HOME:-$HOME/.cache}/ssl-skills-exports-venv}"
-
-if [[ ! -x "$venv/bin/python" ]] || ! "$venv/bin/python" -c 'import polars, pyarrow' 2>/dev/null; then
-    python3 -m venv "$venv"
-    if ! "$venv/bin/pip" install --quiet --disable-pip-version-check \
-        --retries 2 --timeout 30 polars pyarrow >"$work/pip.log" 2>&1; then
-        if grep -qiE "connection|network|resolve|timed out|unreachable|proxy|Temporary failure" "$work/pip.log"; then
-            echo "SKIP: export check: the package index cannot be reached (pip install failed):"
-            tail -n 3 "$work/pip.log"
-            exit 0
-        fi
-        cat "$work/pip.log" >&2
-        echo "check-exports: pip install failed" >&2
-        exit 1
-    fi
-fi
+ensure_venv "$venv" "polars, pyarrow" polars pyarrow
 "$venv/bin/python" -c 'import polars, pyarrow; print("python readers: polars", polars.__version__, "pyarrow", pyarrow.__version__)'
 
 log=fixtures/reference-logs/short-6v6.log
