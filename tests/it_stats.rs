@@ -99,6 +99,9 @@ fn truth_labels(log: &str, match_name: &str) -> Vec<PossessionLabel> {
                 receiver_id: None,
                 x_start_m: p["x_mm_at_start"].as_f64().unwrap() / 1000.0,
                 y_start_m: p["y_mm_at_start"].as_f64().unwrap() / 1000.0,
+                // The truth gives no end position; the start stands in (unused by Table 1).
+                x_end_m: p["x_mm_at_start"].as_f64().unwrap() / 1000.0,
+                y_end_m: p["y_mm_at_start"].as_f64().unwrap() / 1000.0,
                 side: Side::Offensive,
             }
         })

@@ -259,6 +259,8 @@ impl Labeler {
             receiver_id: receiver.map(|r| r.id),
             x_start_m: ball_start.x,
             y_start_m: ball_start.y,
+            x_end_m: possession.end_pos.x,
+            y_end_m: possession.end_pos.y,
             side,
         })
     }

@@ -92,8 +92,12 @@ pub struct PossessionLabel {
     /// The team colour and id of the first robot to touch the ball after the kick.
     pub receiver_team: String,
     pub receiver_id: Option<u32>,
+    /// Where the ball was when the possession started (m).
     pub x_start_m: f64,
     pub y_start_m: f64,
+    /// Where the ball was when the possession ended: the kick, the steal, the loss (m).
+    pub x_end_m: f64,
+    pub y_end_m: f64,
     pub side: Side,
 }
 

@@ -180,12 +180,13 @@ pub fn svg(rows: &[ReportRow], labels: &[PossessionLabel]) -> String {
             label.maneuver.code(),
             escape(&label.end)
         );
-        if label.end != "kick" {
+        if label.end != "kick" && label.x_end_m.is_finite() && label.y_end_m.is_finite() {
+            // Where the ball was lost: a cross at the possession's end.
             let _ = writeln!(
                 out,
                 r#"<path d="M{:.1} {:.1}l12 12m0 -12l-12 12" stroke="{c}" stroke-width="3"/>"#,
-                x - 6.0,
-                y - 6.0
+                px(label.x_end_m) - 6.0,
+                py(label.y_end_m) - 6.0
             );
         }
     }

@@ -15,7 +15,7 @@ use super::frames_table::TableFormat;
 use crate::labels::{PossessionLabel, Side, Skill};
 
 /// The columns, in order: the [`PossessionLabel`] fields (`match_name` is `match`).
-pub const COLUMNS: [&str; 23] = [
+pub const COLUMNS: [&str; 25] = [
     "match",
     "team",
     "team_color",
@@ -38,6 +38,8 @@ pub const COLUMNS: [&str; 23] = [
     "receiver_id",
     "x_start_m",
     "y_start_m",
+    "x_end_m",
+    "y_end_m",
     "side",
 ];
 
@@ -49,9 +51,8 @@ fn dtype(column: &str) -> DataType {
     match column {
         "robot_id" | "receiver_id" => DataType::UInt32,
         "log_time_start_ns" => DataType::Int64,
-        "t_start_s" | "t_end_s" | "e_at_start" | "e_at_kick" | "x_start_m" | "y_start_m" => {
-            DataType::Float64
-        }
+        "t_start_s" | "t_end_s" | "e_at_start" | "e_at_kick" | "x_start_m" | "y_start_m"
+        | "x_end_m" | "y_end_m" => DataType::Float64,
         "threat_at_start" | "threat_any" | "aligned_at_kick" => DataType::Boolean,
         _ => DataType::String,
     }
@@ -104,6 +105,8 @@ pub fn to_data_frame(labels: &[PossessionLabel]) -> PolarsResult<DataFrame> {
             col!("receiver_id", |l| l.receiver_id),
             col!("x_start_m", |l| l.x_start_m),
             col!("y_start_m", |l| l.y_start_m),
+            col!("x_end_m", |l| l.x_end_m),
+            col!("y_end_m", |l| l.y_end_m),
             col!("side", |l| side_name(l.side)),
         ],
     )
@@ -199,6 +202,8 @@ pub fn from_data_frame(df: &DataFrame) -> anyhow::Result<Vec<PossessionLabel>> {
     let receiver_id = r.ids("receiver_id")?;
     let x = r.floats("x_start_m")?;
     let y = r.floats("y_start_m")?;
+    let x_end = r.floats("x_end_m")?;
+    let y_end = r.floats("y_end_m")?;
     let side = r.strings("side")?;
     (0..df.height())
         .map(|i| {
@@ -225,6 +230,8 @@ pub fn from_data_frame(df: &DataFrame) -> anyhow::Result<Vec<PossessionLabel>> {
                 receiver_id: receiver_id[i],
                 x_start_m: x[i],
                 y_start_m: y[i],
+                x_end_m: x_end[i],
+                y_end_m: y_end[i],
                 side: match side[i].as_str() {
                     "offensive" => Side::Offensive,
                     "defensive" => Side::Defensive,

@@ -307,6 +307,8 @@ pub(crate) mod tests {
             receiver_id: None,
             x_start_m: 1.0,
             y_start_m: -0.5,
+            x_end_m: 1.5,
+            y_end_m: -0.5,
             side: Side::Offensive,
         }
     }
