@@ -26,8 +26,12 @@ use crate::input::{OpenOptions, TimeWindow};
 
 /// Opponent-aware ball-manipulation statistics from RoboCup SSL game logs.
 ///
-/// Reads SSL game logs (`.log`, `.log.gz`, indexed or not, truncated or not) and reports what
-/// they hold. Every subcommand streams its input in bounded memory.
+/// Reads SSL game logs (`.log`, `.log.gz`, indexed or not, truncated or not) and MCAP
+/// recordings, rebuilds the game (frames, touches, kicks, possessions, passes), labels every
+/// possession with the skill the robot executed and the one the paper's Skill Decision
+/// Algorithm would choose, and reports how often each skill got the ball to a teammate, with
+/// and without an opponent threatening possession. Start with `ssl-skills report LOG...`.
+/// Every subcommand streams its input in bounded memory.
 #[derive(Debug, Parser)]
 #[command(name = "ssl-skills", version, about, long_about)]
 pub struct Cli {
