@@ -45,6 +45,9 @@ pub struct EventConfig {
     /// How far back (m) along the ball's path the kicker is searched. Default 0.6: a 6.5 m/s
     /// kick travels 0.33 m in the 50 ms the speed rise takes to show, plus margin.
     pub kicker_search_m: f64,
+    /// A kick whose ball rises above this height (m) while in flight is a chip. Default 0.15
+    /// (TIGERs `PassDetectionAutoRefCalc`: chip if the maximum height exceeds 150 mm).
+    pub chip_height_m: f64,
     /// Two kicks closer than this (s) are one. Default 0.1 (TIGERs: kicks ≥ 0.1 s apart).
     pub kick_refractory_s: f64,
     /// The shot test widens the goal mouth by this much (m) on each side. Default 0.12 (TIGERs
@@ -110,6 +113,7 @@ impl Default for EventConfig {
             kick_heading_tolerance_rad: 45f64.to_radians(),
             kicker_search_m: 0.6,
             kick_refractory_s: 0.1,
+            chip_height_m: 0.15,
             shot_goal_margin_m: 0.12,
             receiver_max_speed_mps: 3.0,
             receiver_max_accel_mps2: 3.0,

@@ -394,6 +394,7 @@ impl EventDetector {
                 receiver: None,
                 t_end_s: t_kick,
                 end_pos: ball,
+                chipped: None,
             },
             rest_since_s: None,
         });
@@ -459,6 +460,11 @@ impl EventDetector {
             return;
         };
         let t = frame.t_s;
+        if let Some(height) = frame.ball.and_then(|b| b.height_m) {
+            let chipped =
+                flight.kick.chipped.unwrap_or(false) || height > self.config.chip_height_m;
+            flight.kick.chipped = Some(chipped);
+        }
         let kicker = flight.kick.kicker;
         let blind = t - flight.kick.t_s < KICKER_BLIND_S;
         let toucher = found
@@ -852,6 +858,27 @@ mod tests {
             "A kept the ball until B took it: {}",
             p[0].t_end_s
         );
+    }
+
+    #[test]
+    fn chips_are_told_from_flat_kicks_where_the_height_is_known() {
+        // The same kick three times: no height (vision), flat (z = 0), and a chip that rises
+        // to 0.3 m.
+        for (height, want) in [
+            (None, None),
+            (Some(0.0), Some(false)),
+            (Some(0.3), Some(true)),
+        ] {
+            let events = run(1.2, |t| {
+                let mut f = frame(t, kicked_ball(t), vec![robot(A, 0.0, 0.0, 0.0)], true);
+                if let Some(ball) = f.ball.as_mut() {
+                    ball.height_m =
+                        height.map(|h: f64| if (0.6..0.9).contains(&t) { h } else { 0.0 });
+                }
+                f
+            });
+            assert_eq!(kicks(&events)[0].chipped, want, "{height:?}");
+        }
     }
 
     #[test]

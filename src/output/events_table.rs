@@ -1,7 +1,7 @@
 //! The events table that `ssl-skills events` writes: one row per touch, kick, possession, pass
 //! and shot, as CSV, Parquet or JSON lines. Columns (SI units in the names):
 //! `type, t_s, t_end_s, log_time_ns, team, robot_id, other_team, other_robot_id, x_m, y_m,
-//! speed_mps, outcome`.
+//! speed_mps, outcome, chipped` (`chipped` for kicks where the ball's height is known).
 //!
 //! - `touch`: `robot` starts touching the ball at (x, y).
 //! - `kick`: every kick; `other` is the first robot to touch the ball after it, `outcome` how
@@ -22,7 +22,7 @@ use crate::events::{Event, KickTarget};
 use crate::world::RobotKey;
 
 /// The column names, in order.
-pub const COLUMNS: [&str; 12] = [
+pub const COLUMNS: [&str; 13] = [
     "type",
     "t_s",
     "t_end_s",
@@ -35,6 +35,7 @@ pub const COLUMNS: [&str; 12] = [
     "y_m",
     "speed_mps",
     "outcome",
+    "chipped",
 ];
 
 /// One row of the events table.
@@ -53,6 +54,8 @@ pub struct EventRow {
     pub y_m: f64,
     pub speed_mps: Option<f64>,
     pub outcome: Option<&'static str>,
+    /// Kicks only, when the ball's height is known: chip (`true`) or flat (`false`).
+    pub chipped: Option<bool>,
 }
 
 /// The rows of one event (a kick aimed at a teammate or the goal gives two).
@@ -70,6 +73,7 @@ pub fn rows(event: &Event) -> Vec<EventRow> {
         y_m,
         speed_mps: None,
         outcome: None,
+        chipped: None,
     };
     let other = |row: EventRow, robot: Option<RobotKey>| EventRow {
         other_team: robot.map(|r| r.team.name()),
@@ -90,6 +94,7 @@ pub fn rows(event: &Event) -> Vec<EventRow> {
                 t_end_s: Some(kick.t_end_s),
                 speed_mps: Some(kick.speed_mps),
                 outcome: Some(kick.outcome.name()),
+                chipped: kick.chipped,
                 ..base(
                     "kick",
                     kick.t_s,
@@ -180,7 +185,7 @@ fn write_csv(out: &mut impl Write, rows: &[EventRow]) -> std::io::Result<()> {
     for r in rows {
         writeln!(
             out,
-            "{},{:.4},{},{},{},{},{},{},{:.4},{:.4},{},{}",
+            "{},{:.4},{},{},{},{},{},{},{:.4},{:.4},{},{},{}",
             r.kind,
             r.t_s,
             csv_field(r.t_end_s.map(|t| format!("{t:.4}"))),
@@ -193,6 +198,7 @@ fn write_csv(out: &mut impl Write, rows: &[EventRow]) -> std::io::Result<()> {
             r.y_m,
             csv_field(r.speed_mps.map(|s| format!("{s:.3}"))),
             csv_field(r.outcome),
+            csv_field(r.chipped),
         )?;
     }
     Ok(())
@@ -212,6 +218,7 @@ fn data_frame(rows: &[EventRow]) -> PolarsResult<DataFrame> {
         y,
         speed,
         outcome,
+        chipped,
     ] = COLUMNS;
     DataFrame::new(
         rows.len(),
@@ -248,6 +255,10 @@ fn data_frame(rows: &[EventRow]) -> PolarsResult<DataFrame> {
             Column::new(
                 outcome.into(),
                 rows.iter().map(|r| r.outcome).collect::<Vec<_>>(),
+            ),
+            Column::new(
+                chipped.into(),
+                rows.iter().map(|r| r.chipped).collect::<Vec<_>>(),
             ),
         ],
     )
