@@ -151,35 +151,14 @@ fn bench_reader(c: &mut Criterion) {
     group.sample_size(20);
     group.throughput(Throughput::Bytes(plain.len() as u64));
     group.bench_function("frame", |b| {
-        b.iter(|| {
-            let mut reader = LogReader::new(plain.as_slice(), false).expect("header");
-            let mut payload = Vec::new();
-            let mut n = 0u64;
-            while let Ok(Some(_)) = reader.read_into(&mut payload) {
-                n += 1;
-            }
-            assert_eq!(n, count);
-        });
+        b.iter(|| assert_eq!(frame_all(plain_reader(&plain)), count))
     });
     group.bench_function("decode", |b| {
-        b.iter(|| {
-            let reader = LogReader::new(plain.as_slice(), false).expect("header");
-            let n = reader
-                .filter_map(Result::ok)
-                .filter_map(|r| decode(r).ok())
-                .count();
-            assert_eq!(n as u64, count);
-        });
+        b.iter(|| assert_eq!(decode_all(plain_reader(&plain)), count))
     });
     group.throughput(Throughput::Elements(count));
     group.bench_function("decode_messages", |b| {
-        b.iter(|| {
-            let reader = LogReader::new(plain.as_slice(), false).expect("header");
-            reader
-                .filter_map(Result::ok)
-                .filter_map(|r| decode(r).ok())
-                .count()
-        });
+        b.iter(|| decode_all(plain_reader(&plain)))
     });
     group.finish();
 
@@ -196,38 +175,40 @@ fn bench_reader(c: &mut Criterion) {
         });
     });
     group.bench_function("frame", |b| {
-        b.iter(|| {
-            let decoder = std::io::BufReader::with_capacity(
-                256 << 10,
-                flate2::read::MultiGzDecoder::new(gzip.as_slice()),
-            );
-            let mut reader = LogReader::new(decoder, true).expect("header");
-            let mut payload = Vec::new();
-            let mut n = 0u64;
-            while let Ok(Some(_)) = reader.read_into(&mut payload) {
-                n += 1;
-            }
-            assert_eq!(n, count);
-        });
+        b.iter(|| assert_eq!(frame_all(gzip_reader(&gzip)), count))
     });
     group.bench_function("decode", |b| {
-        b.iter(|| {
-            let decoder = std::io::BufReader::with_capacity(
-                256 << 10,
-                flate2::read::MultiGzDecoder::new(gzip.as_slice()),
-            );
-            let reader = LogReader::new(decoder, true).expect("header");
-            reader
-                .filter_map(Result::ok)
-                .filter_map(|r| decode(r).ok())
-                .count()
-        });
+        b.iter(|| assert_eq!(decode_all(gzip_reader(&gzip)), count))
     });
     group.finish();
+}
 
-    if let Ok(dir) = std::env::var("SSL_SKILLS_BENCH_WRITE") {
-        std::fs::write(format!("{dir}/bench-game.log.gz"), &gzip).expect("writable");
+fn plain_reader(bytes: &[u8]) -> LogReader<&[u8]> {
+    LogReader::new(bytes, false).expect("header")
+}
+
+fn gzip_reader(bytes: &[u8]) -> LogReader<impl Read + '_> {
+    let decoder =
+        std::io::BufReader::with_capacity(256 << 10, flate2::read::MultiGzDecoder::new(bytes));
+    LogReader::new(decoder, true).expect("header")
+}
+
+/// Frames every record into one reused buffer; returns how many there were.
+fn frame_all(mut reader: LogReader<impl Read>) -> u64 {
+    let mut payload = Vec::new();
+    let mut n = 0u64;
+    while let Ok(Some(_)) = reader.read_into(&mut payload) {
+        n += 1;
     }
+    n
+}
+
+/// Frames and decodes every record; returns how many decoded.
+fn decode_all(reader: LogReader<impl Read>) -> u64 {
+    reader
+        .filter_map(Result::ok)
+        .filter_map(|r| decode(r).ok())
+        .count() as u64
 }
 
 criterion_group!(benches, bench_reader);
