@@ -270,14 +270,14 @@ mod tests {
     #[test]
     fn an_open_goal_raises_a_shot() {
         let config = LabelConfig::default();
-        let mut shooter = robot(Team::Yellow, 1, 3.0, 0.0);
-        shooter.theta_rad = 0.0;
+        let shooter = robot(Team::Yellow, 1, 3.0, 0.0);
         let keeper = robot(Team::Blue, 0, 5.8, 0.0);
-        let guarded = world(vec![shooter, keeper]);
-        let mut open = world(vec![shooter]);
-        open.ball.as_mut().unwrap().pos = Vector2::new(3.11, 0.0);
-        let mut guarded = guarded;
-        guarded.ball.as_mut().unwrap().pos = Vector2::new(3.11, 0.0);
+        let with_ball_at_shooter = |mut w: Frame| {
+            w.ball.as_mut().unwrap().pos = Vector2::new(3.11, 0.0);
+            w
+        };
+        let guarded = with_ball_at_shooter(world(vec![shooter, keeper]));
+        let open = with_ball_at_shooter(world(vec![shooter]));
         let e_guarded = evaluate_shot(&guarded, PASSER, 1.0, &config);
         let e_open = evaluate_shot(&open, PASSER, 1.0, &config);
         assert!(e_open > e_guarded, "{e_open} {e_guarded}");
