@@ -706,12 +706,12 @@ mod tests {
         }
     }
 
-    #[test]
-    fn a_completed_pass() {
-        // B waits at 3 m facing A; the ball stops on B's dribbler.
-        let stop_x = 3.0 - 0.1115;
+    /// A kicks at t = 0.5 toward `other`, which waits at (`x`, 0) facing A; the ball stops on
+    /// its dribbler. Returns the events and when the ball arrived.
+    fn kick_onto(other: RobotKey, x: f64, end: f64) -> (Vec<Event>, f64) {
+        let stop_x = x - 0.1115;
         let arrive = 0.5 + (stop_x - 0.1115) / 4.0;
-        let events = run(2.0, |t| {
+        let events = run(end, |t| {
             let ball = if t < arrive {
                 kicked_ball(t)
             } else {
@@ -722,11 +722,18 @@ mod tests {
                 ball,
                 vec![
                     robot(A, 0.0, 0.0, 0.0),
-                    robot(B, 3.0, 0.0, std::f64::consts::PI),
+                    robot(other, x, 0.0, std::f64::consts::PI),
                 ],
                 true,
             )
         });
+        (events, arrive)
+    }
+
+    #[test]
+    fn a_completed_pass() {
+        // B waits at 3 m facing A; the ball stops on B's dribbler.
+        let (events, arrive) = kick_onto(B, 3.0, 2.0);
         let kick = kicks(&events);
         assert_eq!(kick.len(), 1);
         let kick = kick[0];
@@ -754,24 +761,7 @@ mod tests {
     #[test]
     fn a_kick_straight_into_an_opponent() {
         // C stands 0.5 m ahead of A, facing it; the ball stops against C.
-        let stop_x = 0.5 - 0.1115;
-        let arrive = 0.5 + (stop_x - 0.1115) / 4.0;
-        let events = run(1.5, |t| {
-            let ball = if t < arrive {
-                kicked_ball(t)
-            } else {
-                (stop_x, 0.0, 0.0, 0.0)
-            };
-            frame(
-                t,
-                ball,
-                vec![
-                    robot(A, 0.0, 0.0, 0.0),
-                    robot(C, 0.5, 0.0, std::f64::consts::PI),
-                ],
-                true,
-            )
-        });
+        let (events, _) = kick_onto(C, 0.5, 1.5);
         let kick = kicks(&events);
         assert_eq!(kick.len(), 1);
         // The ray from (0.11, 0) along +x hits the goal at +6 m that yellow attacks: a shot,
