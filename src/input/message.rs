@@ -1,13 +1,15 @@
 //! Decoded SSL log messages: one [`Message`] enum for every input format.
 //!
 //! Both the SSL-log reader and the MCAP reader produce [`RawRecord`]s (type id + payload);
-//! [`decode`] turns them into messages. Types 0–6 decode into their variants; any other id is
+//! [`decode`] turns them into messages (vision and tracker payloads through `fast_decode`, the
+//! rest and anything unusual through prost). Types 0–6 decode into their variants; any other id is
 //! kept as [`Message::Other`] with its number and bytes, ignored by analyses and counted.
 
 use prost::Message as _;
 
+use super::fast_decode;
 use super::log_format::{parse_index_payload, type_id};
-use super::log_reader::RawRecord;
+use super::log_reader::{RawRecord, RecordHeaderAt};
 use crate::error::Position;
 use crate::proto::{self, robo_cup2014_legacy};
 
@@ -134,12 +136,22 @@ pub struct DecodeError {
 
 /// Decodes one record's payload.
 pub fn decode(record: RawRecord) -> Result<LogMessage, DecodeError> {
-    let RawRecord {
+    let header = RecordHeaderAt {
+        position: record.position,
+        receive_ns: record.receive_ns,
+        type_id: record.type_id,
+    };
+    decode_payload(header, &record.payload)
+}
+
+/// Decodes a payload read into a reused buffer (see [`super::RecordStream::next_record_into`]);
+/// only the kinds kept as bytes copy it.
+pub fn decode_payload(header: RecordHeaderAt, payload: &[u8]) -> Result<LogMessage, DecodeError> {
+    let RecordHeaderAt {
         position,
         receive_ns,
         type_id,
-        payload,
-    } = record;
+    } = header;
     let kind = MessageKind::from_type_id(type_id);
     let fail = |reason: String, size: usize| DecodeError {
         position,
@@ -150,31 +162,43 @@ pub fn decode(record: RawRecord) -> Result<LogMessage, DecodeError> {
     let size = payload.len();
     let message = match kind {
         MessageKind::Blank => Message::Blank,
-        MessageKind::Unknown => Message::Unknown(payload),
-        MessageKind::Vision2010 => Message::Vision2010(Box::new(
-            robo_cup2014_legacy::wrapper::SslWrapperPacket::decode(payload.as_slice())
+        MessageKind::Unknown => Message::Unknown(payload.to_vec()),
+        MessageKind::Vision2010 => Message::Vision2010(
+            fast_or_prost(fast_decode::legacy_vision, payload)
                 .map_err(|e| fail(e.to_string(), size))?,
-        )),
+        ),
         MessageKind::Referee => Message::Referee(Box::new(
-            proto::Referee::decode(payload.as_slice()).map_err(|e| fail(e.to_string(), size))?,
+            proto::Referee::decode(payload).map_err(|e| fail(e.to_string(), size))?,
         )),
-        MessageKind::Vision2014 => Message::Vision2014(Box::new(
-            proto::SslWrapperPacket::decode(payload.as_slice())
-                .map_err(|e| fail(e.to_string(), size))?,
-        )),
-        MessageKind::Tracker => Message::Tracker(Box::new(
-            proto::TrackerWrapperPacket::decode(payload.as_slice())
-                .map_err(|e| fail(e.to_string(), size))?,
-        )),
+        MessageKind::Vision2014 => Message::Vision2014(
+            fast_or_prost(fast_decode::vision, payload).map_err(|e| fail(e.to_string(), size))?,
+        ),
+        MessageKind::Tracker => Message::Tracker(
+            fast_or_prost(fast_decode::tracker, payload).map_err(|e| fail(e.to_string(), size))?,
+        ),
         MessageKind::Index => Message::Index(
-            parse_index_payload(&payload)
+            parse_index_payload(payload)
                 .ok_or_else(|| fail("not a valid index layout".into(), size))?,
         ),
-        MessageKind::Other(type_id) => Message::Other { type_id, payload },
+        MessageKind::Other(type_id) => Message::Other {
+            type_id,
+            payload: payload.to_vec(),
+        },
     };
     Ok(LogMessage {
         position,
         receive_ns,
         message,
     })
+}
+
+/// The hand-written decoder's message, or prost's (and prost's error) where it declines.
+fn fast_or_prost<T: prost::Message + Default>(
+    fast: fn(&[u8]) -> Option<Box<T>>,
+    payload: &[u8],
+) -> Result<Box<T>, prost::DecodeError> {
+    match fast(payload) {
+        Some(message) => Ok(message),
+        None => T::decode(payload).map(Box::new),
+    }
 }

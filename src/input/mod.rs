@@ -2,6 +2,7 @@
 //! streamed in bounded memory. This is the first stage of the pipeline (input → world → events →
 //! labels → stats → output); nothing here knows about frames or skills.
 
+mod fast_decode;
 pub mod log_format;
 pub mod log_index;
 pub mod log_reader;
@@ -13,7 +14,7 @@ pub mod message;
 pub mod source;
 pub mod summary;
 
-pub use log_reader::{LogReader, RawRecord};
+pub use log_reader::{LogReader, RawRecord, RecordHeaderAt};
 pub use log_writer::{LogWriter, WriteOptions};
 pub use message::{LogMessage, Message, MessageKind};
 pub use source::{InputInfo, MessageStream, OpenOptions, RecordStream, TimeWindow, open};
