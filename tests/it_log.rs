@@ -7,6 +7,7 @@ use std::path::Path;
 
 use proptest::prelude::*;
 use ssl_skills::error::{LogError, Position, WarningKind};
+use ssl_skills::input::read_ahead::ReadAhead;
 use ssl_skills::input::summary::{Summary, SummaryBuilder};
 use ssl_skills::input::{
     LogReader, LogWriter, MessageStream, OpenOptions, RawRecord, TimeWindow, WriteOptions, open,
@@ -375,6 +376,11 @@ fn truncated_gzip_at_every_byte_never_panics_and_keeps_a_prefix() {
         }
         // A cut gzip stream always ends with an error, never silently.
         assert!(matches!(results.last(), Some(Err(_))), "cut {cut}");
+        // Inflating on a second thread (as `open` does) gives the same records and error.
+        let cut_bytes = std::io::Cursor::new(bytes[..cut].to_vec());
+        let ahead = ReadAhead::spawn(flate2::read::MultiGzDecoder::new(cut_bytes)).unwrap();
+        let ahead: Vec<_> = LogReader::new(ahead, true).unwrap().collect();
+        assert_eq!(format!("{ahead:?}"), format!("{results:?}"), "cut {cut}");
     }
 }
 

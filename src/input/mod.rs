@@ -7,10 +7,12 @@ pub mod log_format;
 pub mod log_index;
 pub mod log_reader;
 pub mod log_writer;
+pub mod mapped;
 pub mod mcap_reader;
 mod mcap_scan;
 pub mod mcap_writer;
 pub mod message;
+pub mod read_ahead;
 pub mod source;
 pub mod summary;
 

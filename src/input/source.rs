@@ -16,9 +16,11 @@ use flate2::bufread::MultiGzDecoder;
 
 use super::log_format::{RECORD_HEADER_LEN, RecordHeader, type_id};
 use super::log_index::{IndexCheck, IndexStatus, LogIndex, read_index};
-use super::log_reader::{LogReader, RawRecord};
-use super::mcap_reader::{self, McapBytes, McapRecords};
-use super::message::{LogMessage, decode};
+use super::log_reader::{LogReader, RawRecord, RecordHeaderAt};
+use super::mapped::{self, MappedReader};
+use super::mcap_reader::{McapBytes, McapRecords};
+use super::message::{LogMessage, decode_payload};
+use super::read_ahead::ReadAhead;
 use super::summary::ChannelSummary;
 use crate::error::{Diagnostics, LogError, Position, WarningKind};
 
@@ -65,16 +67,33 @@ pub struct InputInfo {
     pub file_bytes: Option<u64>,
 }
 
-/// A reader that counts the bytes taken from the underlying input (for progress bars).
+/// A reader that counts the bytes taken from the underlying input (for progress bars). Only
+/// this reader writes the count, so it publishes its own total with a plain store.
 struct Counting<R> {
     inner: R,
+    total: u64,
     count: Arc<AtomicU64>,
+}
+
+impl<R> Counting<R> {
+    fn new(inner: R, count: &Arc<AtomicU64>) -> Self {
+        Counting {
+            inner,
+            total: count.load(Ordering::Relaxed),
+            count: count.clone(),
+        }
+    }
+
+    fn add(&mut self, n: usize) {
+        self.total += n as u64;
+        self.count.store(self.total, Ordering::Relaxed);
+    }
 }
 
 impl<R: Read> Read for Counting<R> {
     fn read(&mut self, buf: &mut [u8]) -> io::Result<usize> {
         let n = self.inner.read(buf)?;
-        self.count.fetch_add(n as u64, Ordering::Relaxed);
+        self.add(n);
         Ok(n)
     }
 }
@@ -84,9 +103,31 @@ impl<R: BufRead> BufRead for Counting<R> {
         self.inner.fill_buf()
     }
     fn consume(&mut self, amount: usize) {
-        self.count.fetch_add(amount as u64, Ordering::Relaxed);
+        self.add(amount);
         self.inner.consume(amount);
     }
+}
+
+/// A plain log file from byte `start` on: memory-mapped where the file allows it, else through
+/// a read buffer.
+fn plain_file(
+    mut file: File,
+    start: u64,
+    consumed: &Arc<AtomicU64>,
+) -> Result<BoxedRead, LogError> {
+    if let Ok(map) = mapped::map_file(&file) {
+        return Ok(Box::new(MappedReader::new(map, start, consumed.clone())));
+    }
+    file.seek(SeekFrom::Start(start))
+        .map_err(|source| LogError::Io {
+            pos: Position::default(),
+            source,
+        })?;
+    consumed.store(start, Ordering::Relaxed);
+    Ok(Box::new(Counting::new(
+        BufReader::with_capacity(READ_BUFFER, file),
+        consumed,
+    )))
 }
 
 type BoxedRead = Box<dyn Read + Send>;
@@ -137,7 +178,7 @@ pub fn open(path: &Path, options: OpenOptions) -> Result<RecordStream, LogError>
         .map_err(io_error)?;
     file.seek(SeekFrom::Start(0)).map_err(io_error)?;
     if magic == MCAP_PREFIX {
-        let map = mcap_reader::map_file(&file).map_err(io_error)?;
+        let map = mapped::map_file(&file).map_err(io_error)?;
         return open_mcap(
             label,
             Some(file_bytes),
@@ -181,11 +222,7 @@ pub fn open(path: &Path, options: OpenOptions) -> Result<RecordStream, LogError>
     match index {
         Some(index) => open_indexed(info, file, index, options, consumed, diagnostics),
         None => {
-            let counted = Counting {
-                inner: BufReader::with_capacity(READ_BUFFER, file),
-                count: consumed.clone(),
-            };
-            let reader = LogReader::new(Box::new(counted) as BoxedRead, false)?;
+            let reader = LogReader::new(plain_file(file, 0, &consumed)?, false)?;
             Ok(RecordStream::new(
                 info,
                 reader,
@@ -263,15 +300,10 @@ fn from_buffered<R: BufRead + Send + 'static>(
     }
     warn_topics_ignored(&options, &mut diagnostics);
     let gzip = head.starts_with(&GZIP_MAGIC);
-    let counted = Counting {
-        inner: input,
-        count: consumed.clone(),
-    };
+    let counted = Counting::new(input, &consumed);
     let boxed: BoxedRead = if gzip {
-        Box::new(BufReader::with_capacity(
-            READ_BUFFER,
-            MultiGzDecoder::new(counted),
-        ))
+        // Inflation runs on the second core, ahead of framing and decoding.
+        Box::new(ReadAhead::spawn(MultiGzDecoder::new(counted)).map_err(io_error)?)
     } else {
         Box::new(counted)
     };
@@ -326,17 +358,11 @@ fn open_indexed(
         .get(first)
         .copied()
         .unwrap_or(index.index_offset);
-    file.seek(SeekFrom::Start(byte)).map_err(io_error)?;
-    consumed.store(byte, Ordering::Relaxed);
-    let counted = Counting {
-        inner: BufReader::with_capacity(READ_BUFFER, file),
-        count: consumed.clone(),
-    };
     let position = Position {
         byte,
         message: first as u64,
     };
-    let reader = LogReader::after_header(Box::new(counted) as BoxedRead, false, position);
+    let reader = LogReader::after_header(plain_file(file, byte, &consumed)?, false, position);
     let check = IndexCheck::new(index.offsets);
     let mut stream = RecordStream::new(info, reader, diagnostics, Some(check), options, consumed);
     stream.start_ns = start_ns;
@@ -406,6 +432,19 @@ impl RecordStream {
     /// The next record in the window, or `None` at the end (also after a framing problem,
     /// which is then in the diagnostics).
     pub fn next_record(&mut self) -> Option<RawRecord> {
+        let mut payload = Vec::new();
+        let header = self.next_record_into(&mut payload)?;
+        Some(RawRecord {
+            position: header.position,
+            receive_ns: header.receive_ns,
+            type_id: header.type_id,
+            payload,
+        })
+    }
+
+    /// [`Self::next_record`] with the payload read into `payload` (replacing its contents), so
+    /// that a loop over a log reuses one buffer.
+    pub fn next_record_into(&mut self, payload: &mut Vec<u8>) -> Option<RecordHeaderAt> {
         if let Backend::Mcap(records) = &mut self.backend {
             return loop {
                 if self.stopped {
@@ -425,7 +464,12 @@ impl RecordStream {
                 {
                     continue;
                 }
-                break Some(record);
+                *payload = record.payload;
+                break Some(RecordHeaderAt {
+                    position: record.position,
+                    receive_ns: record.receive_ns,
+                    type_id: record.type_id,
+                });
             };
         }
         let Backend::Log {
@@ -439,8 +483,8 @@ impl RecordStream {
             if self.stopped {
                 return None;
             }
-            let record = match reader.next() {
-                None => {
+            let record = match reader.read_into(payload) {
+                Ok(None) => {
                     if let Some(check) = index_check.take() {
                         Self::finish_index_check(
                             &mut self.info,
@@ -451,12 +495,12 @@ impl RecordStream {
                     }
                     return None;
                 }
-                Some(Err(error)) => {
+                Err(error) => {
                     self.diagnostics.ended_by(&error);
                     self.stopped = true;
                     return None;
                 }
-                Some(Ok(record)) => record,
+                Ok(Some(record)) => record,
             };
             if let Some(check) = index_check
                 && record.type_id != type_id::INDEX
@@ -522,11 +566,16 @@ impl RecordStream {
 /// Decoded messages of one input.
 pub struct MessageStream {
     records: RecordStream,
+    /// The payload buffer, reused for every record.
+    payload: Vec<u8>,
 }
 
 impl MessageStream {
     pub fn new(records: RecordStream) -> Self {
-        MessageStream { records }
+        MessageStream {
+            records,
+            payload: Vec::new(),
+        }
     }
 
     pub fn records(&self) -> &RecordStream {
@@ -543,8 +592,8 @@ impl Iterator for MessageStream {
 
     fn next(&mut self) -> Option<LogMessage> {
         loop {
-            let record = self.records.next_record()?;
-            match decode(record) {
+            let header = self.records.next_record_into(&mut self.payload)?;
+            match decode_payload(header, &self.payload) {
                 Ok(message) => return Some(message),
                 Err(error) => {
                     let message = error.to_string();
