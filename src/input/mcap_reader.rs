@@ -53,6 +53,21 @@ impl std::ops::Deref for McapBytes {
     }
 }
 
+/// Maps a file read-only.
+///
+/// A memory map avoids copying every chunk through a read buffer and lets the summary be read
+/// from the end without seeking; the `sans_io` streaming reader would work too, but a map costs
+/// nothing for the common case of a file on disk.
+#[allow(unsafe_code)]
+pub fn map_file(file: &std::fs::File) -> std::io::Result<memmap2::Mmap> {
+    // SAFETY: the file is opened read-only and the map is only ever read. The documented risk of
+    // `Mmap::map` is another process truncating or rewriting the file while it is mapped, which
+    // can fault or change bytes under us; recordings are not edited in place while being read,
+    // and every length read from the map is bounds-checked, so changed bytes only make a corrupt
+    // file, never an out-of-bounds access.
+    unsafe { memmap2::Mmap::map(file) }
+}
+
 /// The SSL log type of a protobuf schema name.
 pub fn type_for_schema(name: &str) -> Option<i32> {
     match name {

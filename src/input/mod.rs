@@ -7,7 +7,6 @@ pub mod log_format;
 pub mod log_index;
 pub mod log_reader;
 pub mod log_writer;
-pub mod mapped;
 pub mod mcap_reader;
 mod mcap_scan;
 pub mod mcap_writer;

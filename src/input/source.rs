@@ -17,8 +17,7 @@ use flate2::bufread::MultiGzDecoder;
 use super::log_format::{RECORD_HEADER_LEN, RecordHeader, type_id};
 use super::log_index::{IndexCheck, IndexStatus, LogIndex, read_index};
 use super::log_reader::{LogReader, RawRecord, RecordHeaderAt};
-use super::mapped::{self, MappedReader};
-use super::mcap_reader::{McapBytes, McapRecords};
+use super::mcap_reader::{self, McapBytes, McapRecords};
 use super::message::{LogMessage, decode_payload};
 use super::read_ahead::ReadAhead;
 use super::summary::ChannelSummary;
@@ -108,21 +107,16 @@ impl<R: BufRead> BufRead for Counting<R> {
     }
 }
 
-/// A plain log file from byte `start` on: memory-mapped where the file allows it, else through
-/// a read buffer.
+/// A plain log file, buffered, from byte `start` on.
 fn plain_file(
     mut file: File,
     start: u64,
     consumed: &Arc<AtomicU64>,
 ) -> Result<BoxedRead, LogError> {
-    if let Ok(map) = mapped::map_file(&file) {
-        return Ok(Box::new(MappedReader::new(map, start, consumed.clone())));
-    }
-    file.seek(SeekFrom::Start(start))
-        .map_err(|source| LogError::Io {
-            pos: Position::default(),
-            source,
-        })?;
+    file.seek(SeekFrom::Start(start)).map_err(|source| LogError::Io {
+        pos: Position::default(),
+        source,
+    })?;
     consumed.store(start, Ordering::Relaxed);
     Ok(Box::new(Counting::new(
         BufReader::with_capacity(READ_BUFFER, file),
@@ -178,7 +172,7 @@ pub fn open(path: &Path, options: OpenOptions) -> Result<RecordStream, LogError>
         .map_err(io_error)?;
     file.seek(SeekFrom::Start(0)).map_err(io_error)?;
     if magic == MCAP_PREFIX {
-        let map = mapped::map_file(&file).map_err(io_error)?;
+        let map = mcap_reader::map_file(&file).map_err(io_error)?;
         return open_mcap(
             label,
             Some(file_bytes),
