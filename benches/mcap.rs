@@ -13,10 +13,6 @@ use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use ssl_skills::input::mcap_writer::{McapWriteOptions, McapWriter};
 use ssl_skills::input::{LogWriter, MessageStream, OpenOptions, WriteOptions, open};
 
-/// The allocator of the `ssl-skills` binary, so that the figures are the tool's.
-#[global_allocator]
-static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
-
 fn reference() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/reference-logs/match-11v11.log.gz")
 }

@@ -10,10 +10,6 @@ use ssl_skills::input::{LogMessage, Message};
 use ssl_skills::proto::{SslDetectionBall, SslDetectionFrame, SslDetectionRobot, SslWrapperPacket};
 use ssl_skills::world::{FrameBuilder, SourceChoice, WorldConfig};
 
-/// The allocator of the `ssl-skills` binary, so that the figures are the tool's.
-#[global_allocator]
-static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
-
 /// Seconds of game generated (the result is extrapolated to 30 minutes in the docs).
 const SECONDS: u32 = 60;
 const CAMERAS: u32 = 8;
