@@ -11,7 +11,8 @@ use std::io::{self, Read};
 use super::log_format::{self, FILE_HEADER_LEN, RECORD_HEADER_LEN, RecordHeader};
 use crate::error::{LogError, Position};
 
-/// Bytes reserved up front for a payload (a UDP datagram's maximum).
+/// Payloads up to this size (a UDP datagram's maximum) are allocated at once; larger ones grow
+/// with the bytes that arrive.
 const INITIAL_PAYLOAD_RESERVE: usize = 64 << 10;
 
 /// One framed record, payload still encoded.
@@ -154,13 +155,21 @@ impl<R: Read> LogReader<R> {
             });
         }
         payload.clear();
-        // Reserve what a typical datagram needs; larger payloads grow only with the bytes
-        // that really arrive, so a corrupt size cannot trigger a large allocation.
-        payload.reserve((size as usize).min(INITIAL_PAYLOAD_RESERVE));
-        let got = (&mut self.inner)
-            .take(u64::from(size))
-            .read_to_end(payload)
-            .map_err(|e| self.io_error(e))?;
+        let got = if size as usize <= INITIAL_PAYLOAD_RESERVE {
+            // Up to a datagram's size the buffer is sized at once and filled directly.
+            payload.resize(size as usize, 0);
+            let got = fill(&mut self.inner, payload).map_err(|e| self.io_error(e))?;
+            payload.truncate(got);
+            got
+        } else {
+            // Larger payloads grow only with the bytes that really arrive, so a corrupt size
+            // cannot trigger a large allocation.
+            payload.reserve(INITIAL_PAYLOAD_RESERVE);
+            (&mut self.inner)
+                .take(u64::from(size))
+                .read_to_end(payload)
+                .map_err(|e| self.io_error(e))?
+        };
         if got < size as usize {
             return Err(LogError::TruncatedPayload {
                 pos,
