@@ -1,15 +1,18 @@
 //! Reader throughput: framing alone and framing + protobuf decoding, for plain and gzip logs,
-//! beside inflation alone (the floor for `.log.gz`). Inputs are generated at run time: a
+//! beside inflation alone (the floor for `.log.gz`), and gzip decoding with inflation on a second
+//! thread as `open` does it. Inputs are generated at run time: a
 //! 11-vs-11, 8-camera game of vision packets (60 Hz per camera), referee at 10 Hz and one
 //! tracker source at 60 Hz.
 //!
 //! Run with `cargo bench --bench reader`; figures go to `docs/benchmarks/reader.md`.
 
 use std::io::Read;
+use std::sync::Arc;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use prost::Message as _;
-use ssl_skills::input::{LogReader, LogWriter, WriteOptions, message::decode};
+use ssl_skills::input::read_ahead::ReadAhead;
+use ssl_skills::input::{LogReader, LogWriter, WriteOptions, message::decode_payload};
 use ssl_skills::proto::{
     Referee, RobotId, SslDetectionBall, SslDetectionFrame, SslDetectionRobot, SslWrapperPacket,
     TrackedFrame, TrackedRobot, TrackerWrapperPacket, Vector2, referee::TeamInfo,
@@ -180,6 +183,10 @@ fn bench_reader(c: &mut Criterion) {
     group.bench_function("decode", |b| {
         b.iter(|| assert_eq!(decode_all(gzip_reader(&gzip)), count))
     });
+    let shared: Arc<[u8]> = gzip.as_slice().into();
+    group.bench_function("decode_read_ahead", |b| {
+        b.iter(|| assert_eq!(decode_all(read_ahead_reader(&shared)), count))
+    });
     group.finish();
 }
 
@@ -193,6 +200,12 @@ fn gzip_reader(bytes: &[u8]) -> LogReader<impl Read + '_> {
     LogReader::new(decoder, true).expect("header")
 }
 
+/// Inflation on a second thread, as `ssl_skills::input::open` reads a `.log.gz`.
+fn read_ahead_reader(bytes: &Arc<[u8]>) -> LogReader<ReadAhead> {
+    let decoder = flate2::read::MultiGzDecoder::new(std::io::Cursor::new(bytes.clone()));
+    LogReader::new(ReadAhead::spawn(decoder).expect("thread"), true).expect("header")
+}
+
 /// Frames every record into one reused buffer; returns how many there were.
 fn frame_all(mut reader: LogReader<impl Read>) -> u64 {
     let mut payload = Vec::new();
@@ -203,12 +216,15 @@ fn frame_all(mut reader: LogReader<impl Read>) -> u64 {
     n
 }
 
-/// Frames and decodes every record; returns how many decoded.
-fn decode_all(reader: LogReader<impl Read>) -> u64 {
-    reader
-        .filter_map(Result::ok)
-        .filter_map(|r| decode(r).ok())
-        .count() as u64
+/// Frames and decodes every record into one reused payload buffer, as `MessageStream` does;
+/// returns how many decoded.
+fn decode_all(mut reader: LogReader<impl Read>) -> u64 {
+    let mut payload = Vec::new();
+    let mut n = 0u64;
+    while let Ok(Some(header)) = reader.read_into(&mut payload) {
+        n += u64::from(decode_payload(header, &payload).is_ok());
+    }
+    n
 }
 
 criterion_group!(benches, bench_reader);

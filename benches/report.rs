@@ -219,8 +219,9 @@ fn main() {
     let _ = writeln!(
         text,
         "\n`report` labelled {possessions} possessions (the reference match has 56; × {COPIES} = \
-         {}). Target: `report` within 2× of plain inflation. One file is labelled on one core; \
-         several files are labelled in parallel, one per core.",
+         {}). Target: `report` within 2× of plain inflation. For one file, inflation runs on a second \
+         core ahead of decoding and labelling; several files are labelled in parallel, one per \
+         core.",
         56 * COPIES
     );
     print!("{text}");
