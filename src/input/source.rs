@@ -113,10 +113,11 @@ fn plain_file(
     start: u64,
     consumed: &Arc<AtomicU64>,
 ) -> Result<BoxedRead, LogError> {
-    file.seek(SeekFrom::Start(start)).map_err(|source| LogError::Io {
-        pos: Position::default(),
-        source,
-    })?;
+    file.seek(SeekFrom::Start(start))
+        .map_err(|source| LogError::Io {
+            pos: Position::default(),
+            source,
+        })?;
     consumed.store(start, Ordering::Relaxed);
     Ok(Box::new(Counting::new(
         BufReader::with_capacity(READ_BUFFER, file),
