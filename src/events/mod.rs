@@ -8,8 +8,16 @@ pub mod contact;
 pub mod crosscheck;
 pub mod detector;
 pub mod field;
+pub mod flight;
+pub mod kick;
+pub mod kick_target;
 pub mod kinematics;
+pub mod moment;
+pub mod possession;
+#[cfg(test)]
+mod scenes;
 pub mod team_possession;
+pub mod touch;
 pub mod types;
 
 pub use config::EventConfig;
