@@ -54,8 +54,36 @@ fn secs(ns: i64) -> f64 {
     ns as f64 * 1e-9
 }
 
-/// Per log: (kick precision, kick recall, pass outcome accuracy, possession match rate).
-fn scores(name: &str) -> (f64, f64, f64, f64) {
+/// What the event detector scored on one log against its truth.
+struct Scores {
+    kick_precision: f64,
+    kick_recall: f64,
+    /// Kicks matched whose target (pass, shot, clear) is the truth's, over true kicks.
+    target_agreement: f64,
+    pass_outcomes: f64,
+    possession_precision: f64,
+    possession_recall: f64,
+}
+
+/// Kick targets must agree with the truth for at least this share of the true kicks (an
+/// unmatched kick counts as wrong). Set before measuring, from what the motion of a kick can
+/// tell: a pass so badly aimed that its line misses every teammate by more than the aim
+/// allowance looks like a clear, and a pass along the goal line's direction like a shot; we
+/// allow one kick in ten to be of that kind, not more.
+const KICK_TARGET_AGREEMENT: f64 = 0.90;
+
+const TARGETS: [KickTarget; 3] = [KickTarget::Pass, KickTarget::Shot, KickTarget::Clear];
+
+fn target_name(target: KickTarget) -> &'static str {
+    match target {
+        KickTarget::Pass => "pass",
+        KickTarget::Shot => "shot",
+        KickTarget::Clear => "clear",
+    }
+}
+
+/// Per log: kicks, kick targets, pass outcomes and possessions against the truth.
+fn scores(name: &str) -> Scores {
     let (kicks, possessions) = detect(&reference(name));
     let truth = truth(name);
     let true_kicks = truth["kicks"].as_array().unwrap();
@@ -103,6 +131,32 @@ fn scores(name: &str) -> (f64, f64, f64, f64) {
             );
         }
     }
+    // Kick targets: every true kick, through its match (unmatched count as wrong); the
+    // confusion matrix has rows truth pass, shot, clear and columns ours, then unmatched.
+    let mut confusion = [[0usize; 4]; 3];
+    for (i, tk) in true_kicks.iter().enumerate() {
+        let want = tk["target"].as_str().unwrap();
+        let row = TARGETS
+            .iter()
+            .position(|t| target_name(*t) == want)
+            .unwrap();
+        let col = matched_kick[i].map_or(3, |j| {
+            TARGETS.iter().position(|t| *t == kicks[j].target).unwrap()
+        });
+        confusion[row][col] += 1;
+        if col != row {
+            eprintln!(
+                "{name}: kick {i} {tk} → ours {:?}",
+                matched_kick[i].map(|j| (kicks[j].target, kicks[j].intended_receiver))
+            );
+        }
+    }
+    eprintln!("{name}: kick targets (rows truth pass, shot, clear; columns ours, unmatched)");
+    for (target, row) in TARGETS.iter().zip(confusion) {
+        eprintln!("  {:<5} {row:?}", target_name(*target));
+    }
+    let targets_right: usize = (0..3).map(|i| confusion[i][i]).sum();
+    let target_agreement = targets_right as f64 / true_kicks.len().max(1) as f64;
     // Pass outcomes: every true pass, through its kick.
     let passes = truth["passes"].as_array().unwrap();
     let mut right = 0usize;
@@ -159,38 +213,70 @@ fn scores(name: &str) -> (f64, f64, f64, f64) {
             }
         }
     }
-    let possession_rate = hits as f64 / true_possessions.len().max(1) as f64;
+    for (j, p) in possessions.iter().enumerate() {
+        if !taken[j] {
+            eprintln!(
+                "{name}: spurious possession {:?} {:.3}–{:.3} {:?} → {:?}",
+                p.robot,
+                secs(p.log_time_start_ns),
+                secs(p.log_time_end_ns),
+                p.start,
+                p.end
+            );
+        }
+    }
+    let possession_recall = hits as f64 / true_possessions.len().max(1) as f64;
+    let possession_precision = hits as f64 / possessions.len().max(1) as f64;
     eprintln!(
-        "{name}: kicks {} ours / {} true, precision {precision:.3}, recall {recall:.3}; pass outcomes {right}/{}; possessions {hits}/{} (ours {})",
+        "{name}: kicks {} ours / {} true, precision {precision:.3}, recall {recall:.3}; kick targets {targets_right}/{}; pass outcomes {right}/{}; possessions {hits} matched of {} true, {} ours",
         kicks.len(),
+        true_kicks.len(),
         true_kicks.len(),
         passes.len(),
         true_possessions.len(),
         possessions.len()
     );
-    (precision, recall, pass_accuracy, possession_rate)
+    Scores {
+        kick_precision: precision,
+        kick_recall: recall,
+        target_agreement,
+        pass_outcomes: pass_accuracy,
+        possession_precision,
+        possession_recall,
+    }
+}
+
+/// The thresholds the issues set: kicks ≥ 0.98 (precision and recall), pass outcomes ≥ 0.95,
+/// possessions ≥ 0.95 (precision and recall, #11), kick targets ≥ KICK_TARGET_AGREEMENT.
+fn check(s: &Scores) {
+    assert!(
+        s.kick_precision >= 0.98 && s.kick_recall >= 0.98,
+        "kicks {} {}",
+        s.kick_precision,
+        s.kick_recall
+    );
+    assert!(s.pass_outcomes >= 0.95, "pass outcomes {}", s.pass_outcomes);
+    assert!(
+        s.possession_precision >= 0.95 && s.possession_recall >= 0.95,
+        "possessions: precision {}, recall {}",
+        s.possession_precision,
+        s.possession_recall
+    );
+    assert!(
+        s.target_agreement >= KICK_TARGET_AGREEMENT,
+        "kick targets {}",
+        s.target_agreement
+    );
 }
 
 #[test]
 fn events_match_the_ground_truth_of_short_6v6() {
-    let (precision, recall, passes, possessions) = scores("short-6v6.log");
-    assert!(
-        precision >= 0.98 && recall >= 0.98,
-        "kicks {precision} {recall}"
-    );
-    assert!(passes >= 0.95, "pass outcomes {passes}");
-    assert!(possessions >= 0.95, "possessions {possessions}");
+    check(&scores("short-6v6.log"));
 }
 
 #[test]
 fn events_match_the_ground_truth_of_match_11v11() {
-    let (precision, recall, passes, possessions) = scores("match-11v11.log.gz");
-    assert!(
-        precision >= 0.98 && recall >= 0.98,
-        "kicks {precision} {recall}"
-    );
-    assert!(passes >= 0.95, "pass outcomes {passes}");
-    assert!(possessions >= 0.95, "possessions {possessions}");
+    check(&scores("match-11v11.log.gz"));
 }
 
 #[test]

@@ -25,12 +25,17 @@ use ssl_skills::stats::{self, ReportOptions};
 
 use crate::common::{code, reference, run};
 
-/// How far our labels may be from the truth in any (team, match, skill) count of uses (and of
-/// successes), given the labeller's misclassification on the reference logs. The lead sets
-/// this from the measured maneuver accuracy (≥ 0.90 targeted: about 1 possession in 10; the
-/// labeller reports 52/56 maneuvers right on match-11v11, and the largest count difference
-/// measured there is 4, in RoboTeam Twente's overall successes).
-const MAX_USE_DIFFERENCE: i64 = 4;
+/// Table 1 from our labels against the truth-derived table, every column (uses, successes,
+/// threat uses, P + Pass) of every (team, match, skill) cell. The tolerances were chosen from
+/// principle before measuring, and are the issue's targets for logs we do not have (#11):
+/// - a cell is *close* when it is within max(1, 10 % of the truth's count): one possession per
+///   cell may be labelled differently where a documented ambiguity exists (a maneuver on the
+///   boundary between two classes, a threat decided at a distance on the M_exit edge), and
+///   large cells may be off by a tenth; at least [`MIN_CLOSE_CELLS`] of the cells must be close;
+/// - the overall success rate of every team and match within [`MAX_OVERALL_RATE_ERROR`]: it
+///   depends only on possessions and kick targets, not on the maneuver classifier.
+const MIN_CLOSE_CELLS: f64 = 0.90;
+const MAX_OVERALL_RATE_ERROR: f64 = 0.03;
 
 /// The reference logs with a truth file, and their match names.
 const REFERENCE: [(&str, &str); 2] = [
@@ -383,7 +388,7 @@ fn compare_by_tag_finds_no_difference_between_equal_halves() {
 }
 
 /// Our labels on the reference logs, through `report --format json`, against the truth: every
-/// (team, match, skill) count within [`MAX_USE_DIFFERENCE`]. Needs the labeller.
+/// column of every cell, with the tolerances above; the figures are printed.
 #[test]
 fn report_of_the_reference_logs_matches_the_truth() {
     let logs: Vec<String> = REFERENCE
@@ -401,22 +406,44 @@ fn report_of_the_reference_logs_matches_the_truth() {
     let ours = json_table(&output.stdout);
     let truth = truth_table();
     let keys: std::collections::BTreeSet<_> = ours.keys().chain(truth.keys()).collect();
-    let mut worst = 0;
+    let (mut cells, mut exact, mut within_one, mut close) = (0, 0, 0, 0);
+    let mut worst_rate = 0.0f64;
     for key in keys {
         let (a, b) = (
             ours.get(key).copied().unwrap_or_default(),
             truth.get(key).copied().unwrap_or_default(),
         );
-        for i in 0..2 {
+        for i in 0..4 {
             let difference = (a[i] - b[i]).abs();
-            worst = worst.max(difference);
+            let allowed = 1.max((b[i] as f64 * 0.1).ceil() as i64);
+            cells += 1;
+            exact += usize::from(difference == 0);
+            within_one += usize::from(difference <= 1);
+            close += usize::from(difference <= allowed);
+            if difference > 0 {
+                eprintln!(
+                    "{key:?} column {i}: ours {a:?}, truth {b:?} (uses, successes, threat uses, P + Pass)"
+                );
+            }
+        }
+        if key.2 == "overall" {
+            let rate = |c: [i64; 4]| c[1] as f64 / c[0].max(1) as f64;
+            let error = (rate(a) - rate(b)).abs();
+            worst_rate = worst_rate.max(error);
             assert!(
-                difference <= MAX_USE_DIFFERENCE,
-                "{key:?}: ours {a:?}, truth {b:?} (uses, successes, threat uses, P + Pass)"
+                error <= MAX_OVERALL_RATE_ERROR + 1e-12,
+                "{key:?}: overall rate {:.3} against the truth's {:.3}",
+                rate(a),
+                rate(b)
             );
         }
     }
-    eprintln!("largest difference from the truth in a count: {worst}");
+    let share = close as f64 / cells as f64;
+    eprintln!(
+        "Table 1 against the truth: {exact}/{cells} cells exact, {within_one}/{cells} within one, \
+         {close}/{cells} within max(1, 10 %); worst overall rate error {worst_rate:.3}"
+    );
+    assert!(share >= MIN_CLOSE_CELLS, "{close}/{cells} cells close");
 }
 
 /// `label` writes CSV, Parquet and a dataset that `report` reads back to the same numbers.

@@ -3,8 +3,6 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::kinematics::BallRoll;
-
 /// Thresholds of touch, kick, possession and pass detection.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -53,19 +51,27 @@ pub struct EventConfig {
     /// The shot test widens the goal mouth by this much (m) on each side. Default 0.12 (TIGERs
     /// `ShotDetection`: goal line widened by 120 mm).
     pub shot_goal_margin_m: f64,
-    /// Intended receiver: the teammate closest to the kick line among those ahead of the kicker
-    /// that can put their body on the line before the ball passes there, moving at most this
-    /// fast (m/s) … Default 3.0 (TIGERs' motion limits for an unknown team).
-    pub receiver_max_speed_mps: f64,
-    /// ... with at most this acceleration (m/s²). Default 3.0 (same source).
-    pub receiver_max_accel_mps2: f64,
-    /// Ball deceleration while sliding (m/s², positive), used to time the ball along the kick
-    /// line. Default 3.0 (TIGERs `DIV_A` straight two-phase model, acc_slide −3).
-    pub ball_slide_decel_mps2: f64,
-    /// ... while rolling. Default 0.26 (acc_roll −0.26).
-    pub ball_roll_decel_mps2: f64,
-    /// ... switching when the speed falls below this fraction of the kick speed. Default 0.64.
-    pub ball_switch_ratio: f64,
+    /// The kick target (pass, shot or clear) is decided from the ball's path over this long
+    /// (s) after the kick is seen, or when the path ends sooner. Default 0.15: long enough for
+    /// a line fit through 9 frames at 60 Hz to average out 2–3 mm of vision noise (TIGERs'
+    /// kick fit works on 5 frames, `KickDetector`), short enough to decide before a receiver
+    /// moves the ball (TIGERs `OngoingPassCalc` trusts a kick fit after 0.2 s).
+    pub kick_target_window_s: f64,
+    /// A pass is aimed at a teammate: the teammate, moving on as it moves at the decision,
+    /// is within robot radius + ball radius of the kick line when the ball gets there, plus
+    /// this allowance (m) per metre the ball travels (aim error grows with distance). Default
+    /// 0.1 (TIGERs `OpponentPassReceiverCalc`: +0.1 m allowed per metre of distance to the
+    /// ball). The ball's rolling model is the geometry packet's (else TIGERs' `DIV_A`).
+    pub receiver_aim_slack_per_m: f64,
+    /// A kicked ball is not received by its own kicker within this time (s): the ball is still
+    /// leaving its dribbler. Default 0.3: a 1 m/s kick (the slowest, `kick_min_speed_mps`)
+    /// clears the 0.14 m of a robot's mouth twice over.
+    pub kicker_blind_s: f64,
+    /// A robot that touched a kicked ball received it (controls it) when the ball comes to
+    /// rest within its reach within this time (s) of the touch, or it gains the ball on its
+    /// dribbler; otherwise the touch was a deflection and the path goes on. Default 0.2
+    /// (TIGERs `BallContact`: a contact counts as recent for 0.2 s).
+    pub reception_window_s: f64,
     /// A ball slower than this (m/s) is at rest. Default 0.1 (TIGERs pass end: |v| < 0.1 m/s).
     pub ball_rest_speed_mps: f64,
     /// A kicked ball resting untouched this long (s) ends the pass as `stopped`. Default 1.5
@@ -75,6 +81,13 @@ pub struct EventConfig {
     /// closer to its dribbler by this margin (m). Default 0.01 (ER-Force `hasBall` side
     /// hysteresis: twice the position error of 5 mm).
     pub takeover_margin_m: f64,
+    /// A possessor that is farther than this (m) from the ball, nobody else having taken it, no
+    /// longer controls it (`lost`). Default 1.0: an align-non-dribbling robot lines up about a
+    /// robot radius behind the ball (paper §3.2: at p_b + r_ρ·(p_b − p_t)/|p_b − p_t|) and
+    /// circles it a little farther out; 1 m is several times that, and twice the 0.5 m the
+    /// rules make opponents keep from the ball at free kicks, so circling or waiting beside the
+    /// ball keeps it.
+    pub lost_distance_m: f64,
     /// Team possession (CMDragons TDP lineage, TIGERs `BallPossessionCalc`): a team is near
     /// when its closest robot is within `robot radius + ball radius + team_near_gap_m`.
     /// Default 0.04.
@@ -85,17 +98,6 @@ pub struct EventConfig {
     pub team_near_time_s: f64,
     /// Both teams far this long (s) gives nobody the ball. Default 1.5.
     pub team_far_time_s: f64,
-}
-
-impl EventConfig {
-    /// The ball model these settings describe.
-    pub fn ball_roll(&self) -> BallRoll {
-        BallRoll {
-            slide_decel_mps2: self.ball_slide_decel_mps2,
-            roll_decel_mps2: self.ball_roll_decel_mps2,
-            switch_ratio: self.ball_switch_ratio,
-        }
-    }
 }
 
 impl Default for EventConfig {
@@ -115,14 +117,14 @@ impl Default for EventConfig {
             kick_refractory_s: 0.1,
             chip_height_m: 0.15,
             shot_goal_margin_m: 0.12,
-            receiver_max_speed_mps: 3.0,
-            receiver_max_accel_mps2: 3.0,
-            ball_slide_decel_mps2: 3.0,
-            ball_roll_decel_mps2: 0.26,
-            ball_switch_ratio: 0.64,
+            kick_target_window_s: 0.15,
+            receiver_aim_slack_per_m: 0.1,
+            kicker_blind_s: 0.3,
+            reception_window_s: 0.2,
             ball_rest_speed_mps: 0.1,
             rest_timeout_s: 1.5,
             takeover_margin_m: 0.01,
+            lost_distance_m: 1.0,
             team_near_gap_m: 0.04,
             team_far_gap_m: 0.08,
             team_near_time_s: 0.1,

@@ -19,15 +19,12 @@ use nalgebra::Vector2;
 use super::config::EventConfig;
 use super::contact::contacts;
 use super::field::is_out;
-use super::flight::{
-    Flight, FlightStep, left_field_outcome, reception_outcome, reception_start, settle,
-};
+use super::flight::{Flight, FlightStep, reception_start};
 use super::kick::{KickDetector, KickStart};
-use super::kick_target::classify;
 use super::moment::Moment;
 use super::possession::PossessionTracker;
 use super::touch::TouchTracker;
-use super::types::{Event, Kick, KickOutcome, PossessionEnd};
+use super::types::{Event, Kick, KickOutcome, KickTarget, PossessionEnd};
 use crate::world::Frame;
 
 /// See the module documentation.
@@ -92,7 +89,9 @@ impl EventDetector {
         if is_out(ball.pos, &frame.geometry) {
             if !self.ball_out {
                 self.ball_out = true;
-                let outcome = left_field_outcome(self.flight.as_ref(), ball.pos, frame);
+                let outcome = self.flight.as_mut().map_or(KickOutcome::Out, |f| {
+                    f.left_field(ball.pos, frame, &self.config)
+                });
                 self.stop_all(at, PossessionEnd::Out, outcome, out);
             }
             self.reset_motion(Some(ball.pos));
@@ -114,33 +113,21 @@ impl EventDetector {
             &self.config,
         );
         self.touches.push(&found, at, out);
-        if let Some(flight) = &mut self.flight {
-            match flight.step(frame, &found, ball.vel.norm(), &self.config) {
-                FlightStep::Flying => {}
-                FlightStep::Received(robot) => {
-                    if let Some(flight) = self.flight.take() {
-                        let outcome = reception_outcome(&flight.kick, robot, frame);
-                        let start = reception_start(&flight.kick, robot);
-                        out.push(Event::Kick(settle(
-                            flight.kick,
-                            outcome,
-                            Some(robot),
-                            t,
-                            ball.pos,
-                        )));
-                        self.possession.open(robot, at, start);
-                    }
+        if let Some(mut flight) = self.flight.take() {
+            match flight.step(frame, &found, at, ball.vel.norm(), &self.config) {
+                FlightStep::Flying => self.flight = Some(flight),
+                FlightStep::Received(robot, since) => {
+                    let start = reception_start(flight.kick(), robot);
+                    out.push(Event::Kick(flight.received(
+                        robot,
+                        since,
+                        frame,
+                        &self.config,
+                    )));
+                    self.possession.open(robot, since, start);
                 }
                 FlightStep::Rested => {
-                    if let Some(flight) = self.flight.take() {
-                        out.push(Event::Kick(settle(
-                            flight.kick,
-                            KickOutcome::Stopped,
-                            None,
-                            t,
-                            ball.pos,
-                        )));
-                    }
+                    out.push(Event::Kick(flight.rested(at, frame, &self.config)));
                 }
             }
         }
@@ -173,13 +160,7 @@ impl EventDetector {
     ) {
         self.possession.close(at, end, None, None, out);
         if let Some(flight) = self.flight.take() {
-            out.push(Event::Kick(settle(
-                flight.kick,
-                outcome,
-                None,
-                at.t_s,
-                at.ball,
-            )));
+            out.push(Event::Kick(flight.ended(outcome, at, &self.config)));
         }
         self.possession.clear_restart();
     }
@@ -189,14 +170,12 @@ impl EventDetector {
         let at = start.at;
         // A ball still in flight was taken by the kicker (a one-touch redirect).
         if let Some(flight) = self.flight.take() {
-            let outcome = reception_outcome(&flight.kick, kicker, frame);
-            let possession_start = reception_start(&flight.kick, kicker);
-            out.push(Event::Kick(settle(
-                flight.kick,
-                outcome,
-                Some(kicker),
-                at.t_s,
-                at.ball,
+            let possession_start = reception_start(flight.kick(), kicker);
+            out.push(Event::Kick(flight.received(
+                kicker,
+                at,
+                frame,
+                &self.config,
             )));
             self.possession.open(kicker, at, possession_start);
         }
@@ -205,8 +184,8 @@ impl EventDetector {
         self.possession.kicked_by(kicker, at, index, out);
         let speed = start.vel.norm();
         let direction = start.vel / speed;
-        let (target, intended_receiver) = classify(frame, &start, &self.config);
-        self.flight = Some(Flight::new(Kick {
+        // The target is decided once the first part of the path has been seen.
+        let kick = Kick {
             index,
             t_s: at.t_s,
             log_time_ns: at.log_time_ns,
@@ -214,14 +193,15 @@ impl EventDetector {
             pos: at.ball,
             speed_mps: speed,
             direction_rad: direction.y.atan2(direction.x),
-            target,
-            intended_receiver,
+            target: KickTarget::Clear,
+            intended_receiver: None,
             outcome: KickOutcome::Stopped,
             receiver: None,
             t_end_s: at.t_s,
             end_pos: at.ball,
             chipped: None,
-        }));
+        };
+        self.flight = Some(Flight::new(kick, frame));
     }
 }
 

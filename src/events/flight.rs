@@ -1,25 +1,46 @@
-//! [`Flight`]: the ball's path after a kick and how it ended. The path ends at the first robot
-//! other than the kicker that collides with the ball or gains it (the receiver), when the ball
-//! rests untouched, leaves the field or the game stops; [`reception_outcome`] and
-//! [`left_field_outcome`] name the outcome.
+//! [`Flight`]: the ball's path after a kick, what it was aimed at and how it ended.
+//!
+//! - **Target**: decided from the first [`EventConfig::kick_target_window_s`] of the path (the
+//!   fitted line of the ball and where the robots are and go then; see
+//!   [`super::kick_target`]), or when the path ends earlier.
+//! - **Reception**: the path ends at the first robot other than the kicker (which is ignored
+//!   for [`EventConfig::kicker_blind_s`] while the ball leaves it) that *controls* the ball: it
+//!   gains it on its dribbler, or the ball it touched comes to rest within its reach within
+//!   [`EventConfig::reception_window_s`]. The reception time is that robot's first touch. A
+//!   touch that does not control the ball (the ball goes on) is a deflection: the path goes on.
+//! - **Outcome** ([`KickOutcome`]): by the team of the robot that controlled the ball; when
+//!   nobody did, `goal`, `missed` (shots), `out` or `stopped`, except that a path deflected on
+//!   the way and then ending uncontrolled is `deflected` (for shots: `saved` or `blocked` by the
+//!   opponent that deflected it).
 
 use nalgebra::Vector2;
 
 use super::config::EventConfig;
 use super::contact::Contact;
 use super::field::{attacked_goal_sign, goal_entered};
+use super::kick_target::{KickLine, classify, fitted_direction};
+use super::moment::Moment;
 use super::types::{Kick, KickOutcome, KickTarget, PossessionStart};
 use crate::world::{Frame, RobotKey, Team};
 
-/// A kicked ball is not received by its own kicker within this time (s): the ball is still
-/// leaving its dribbler. 0.3 s covers a 1 m/s kick clearing the 0.14 m mouth twice over.
-const KICKER_BLIND_S: f64 = 0.3;
+/// What is known about the target before it is decided: the ball since the kick was seen, and
+/// the latest frame.
+#[derive(Clone, Debug)]
+struct Undecided {
+    samples: Vec<(f64, Vector2<f64>)>,
+    frame: Frame,
+}
 
 /// A ball in flight after a kick.
 #[derive(Clone, Debug)]
 pub struct Flight {
-    pub kick: Kick,
+    kick: Kick,
     rest_since_s: Option<f64>,
+    undecided: Option<Undecided>,
+    /// A robot that touched the ball and may be controlling it, and when it touched.
+    contact: Option<(RobotKey, Moment)>,
+    /// The first robot that touched the ball without controlling it.
+    deflected_by: Option<RobotKey>,
 }
 
 /// What a frame did to a ball in flight.
@@ -27,25 +48,37 @@ pub struct Flight {
 pub enum FlightStep {
     /// Still going.
     Flying,
-    /// This robot touched it first.
-    Received(RobotKey),
+    /// This robot controlled it, having touched it first at this moment.
+    Received(RobotKey, Moment),
     /// It rested untouched for [`EventConfig::rest_timeout_s`].
     Rested,
 }
 
 impl Flight {
-    pub fn new(kick: Kick) -> Self {
+    /// A path starting with `kick` (its target not yet decided), seen in `frame`.
+    pub fn new(kick: Kick, frame: &Frame) -> Self {
         Flight {
+            undecided: Some(Undecided {
+                samples: vec![(frame.t_s, kick.pos)],
+                frame: frame.clone(),
+            }),
             kick,
             rest_since_s: None,
+            contact: None,
+            deflected_by: None,
         }
     }
 
-    /// Takes the next frame's contacts and ball speed.
+    pub fn kick(&self) -> &Kick {
+        &self.kick
+    }
+
+    /// Takes the next frame: its contacts, and the ball's position and speed.
     pub fn step(
         &mut self,
         frame: &Frame,
         found: &[Contact],
+        ball: Moment,
         speed: f64,
         config: &EventConfig,
     ) -> FlightStep {
@@ -54,15 +87,15 @@ impl Flight {
             let chipped = self.kick.chipped.unwrap_or(false) || height > config.chip_height_m;
             self.kick.chipped = Some(chipped);
         }
-        let kicker = self.kick.kicker;
-        let blind = t - self.kick.t_s < KICKER_BLIND_S;
-        let toucher = found
-            .iter()
-            .filter(|c| (c.colliding || c.holds_to_gain) && !(blind && c.robot == kicker))
-            .min_by(|a, b| a.distance_m.total_cmp(&b.distance_m))
-            .map(|c| c.robot);
-        if let Some(robot) = toucher {
-            return FlightStep::Received(robot);
+        if let Some(undecided) = &mut self.undecided {
+            undecided.samples.push((t, ball.ball));
+            undecided.frame = frame.clone();
+            if t - undecided.samples[0].0 >= config.kick_target_window_s - 1e-9 {
+                self.decide(config);
+            }
+        }
+        if let Some(step) = self.reception(frame, found, ball, speed, config) {
+            return step;
         }
         if speed < config.ball_rest_speed_mps {
             let since = *self.rest_since_s.get_or_insert(t);
@@ -74,50 +107,163 @@ impl Flight {
         }
         FlightStep::Flying
     }
-}
 
-/// The outcome of a kick whose ball left the field at `pos` (`flight` is the path in progress,
-/// if any): `goal` into the goal the kicker's team attacks, `missed` for a shot outside it,
-/// else `out`.
-pub fn left_field_outcome(
-    flight: Option<&Flight>,
-    pos: Vector2<f64>,
-    frame: &Frame,
-) -> KickOutcome {
-    match (flight, goal_entered(pos, &frame.geometry)) {
-        (Some(flight), Some(goal)) => {
-            let attacked = attacked_goal_sign(flight.kick.kicker.team, &frame.referee);
-            if attacked.is_none_or(|sign| sign == goal) {
-                KickOutcome::Goal
-            } else {
-                KickOutcome::Out
+    /// Whether a robot controls the ball now (see the module documentation).
+    fn reception(
+        &mut self,
+        frame: &Frame,
+        found: &[Contact],
+        ball: Moment,
+        speed: f64,
+        config: &EventConfig,
+    ) -> Option<FlightStep> {
+        let kicker = self.kick.kicker;
+        let blind = ball.t_s - self.kick.t_s < config.kicker_blind_s;
+        let eligible = |c: &&Contact| !(blind && c.robot == kicker);
+        let closest = |a: &&Contact, b: &&Contact| a.distance_m.total_cmp(&b.distance_m);
+        if let Some(holder) = found
+            .iter()
+            .filter(eligible)
+            .filter(|c| c.holds_to_gain)
+            .min_by(closest)
+        {
+            let since = match self.contact {
+                Some((robot, since)) if robot == holder.robot => since,
+                _ => ball,
+            };
+            return Some(FlightStep::Received(holder.robot, since));
+        }
+        if let Some((robot, since)) = self.contact {
+            let reach = frame.geometry.max_robot_radius_m
+                + frame.geometry.ball_radius_m
+                + config.hold_keep_margin_m;
+            let near = frame
+                .robot(robot)
+                .is_some_and(|r| (r.pos - ball.ball).norm() <= reach);
+            if near && speed < config.ball_rest_speed_mps {
+                return Some(FlightStep::Received(robot, since));
+            }
+            if !near || ball.t_s - since.t_s > config.reception_window_s {
+                self.deflected_by.get_or_insert(robot);
+                self.contact = None;
             }
         }
-        (Some(flight), None) if flight.kick.target == KickTarget::Shot => KickOutcome::Missed,
-        _ => KickOutcome::Out,
+        if self.contact.is_none()
+            && let Some(toucher) = found
+                .iter()
+                .filter(eligible)
+                .filter(|c| c.colliding)
+                .min_by(closest)
+        {
+            self.contact = Some((toucher.robot, ball));
+        }
+        None
+    }
+
+    /// Decides the target from what was seen so far, if it is not decided yet.
+    fn decide(&mut self, config: &EventConfig) {
+        let Some(undecided) = self.undecided.take() else {
+            return;
+        };
+        let kick_direction =
+            Vector2::new(self.kick.direction_rad.cos(), self.kick.direction_rad.sin());
+        let direction = fitted_direction(&undecided.samples).unwrap_or(kick_direction);
+        let line = KickLine {
+            kicker: self.kick.kicker,
+            origin: self.kick.pos,
+            direction,
+            speed_mps: self.kick.speed_mps,
+        };
+        let (target, receiver) = classify(&undecided.frame, &line, config);
+        self.kick.target = target;
+        self.kick.intended_receiver = receiver;
+        self.kick.direction_rad = direction.y.atan2(direction.x);
+    }
+
+    /// The outcome when the ball left the field at `pos`: `goal` into the goal the kicker's
+    /// team attacks; else for a shot `missed` (or `saved`/`blocked` when an opponent deflected
+    /// it); else `deflected` when someone touched it on the way, `out` when nobody did.
+    pub fn left_field(
+        &mut self,
+        pos: Vector2<f64>,
+        frame: &Frame,
+        config: &EventConfig,
+    ) -> KickOutcome {
+        self.decide(config);
+        if let Some(goal) = goal_entered(pos, &frame.geometry) {
+            let attacked = attacked_goal_sign(self.kick.kicker.team, &frame.referee);
+            if attacked.is_none_or(|sign| sign == goal) {
+                return KickOutcome::Goal;
+            }
+        }
+        self.uncontrolled(KickOutcome::Out, frame)
+    }
+
+    /// The outcome of a path that ended with nobody controlling the ball, `plain` when nobody
+    /// touched it either.
+    fn uncontrolled(&self, plain: KickOutcome, frame: &Frame) -> KickOutcome {
+        match (self.kick.target, self.deflected_by) {
+            (KickTarget::Shot, Some(robot)) if robot.team != self.kick.kicker.team => {
+                shot_stopped_by(robot, frame)
+            }
+            (KickTarget::Shot, _) if plain == KickOutcome::Out => KickOutcome::Missed,
+            (_, Some(_)) => KickOutcome::Deflected,
+            _ => plain,
+        }
+    }
+
+    /// The kick, its path ended at `at` because `robot` controlled the ball.
+    pub fn received(
+        mut self,
+        robot: RobotKey,
+        at: Moment,
+        frame: &Frame,
+        config: &EventConfig,
+    ) -> Kick {
+        self.decide(config);
+        let outcome = reception_outcome(&self.kick, robot, frame);
+        settle(self.kick, outcome, Some(robot), at)
+    }
+
+    /// The kick, its path ended at `at` with the ball at rest untouched.
+    pub fn rested(mut self, at: Moment, frame: &Frame, config: &EventConfig) -> Kick {
+        self.decide(config);
+        let outcome = self.uncontrolled(KickOutcome::Stopped, frame);
+        let receiver = self.deflected_by;
+        settle(self.kick, outcome, receiver, at)
+    }
+
+    /// The kick, its path ended at `at` by a stoppage, the ball leaving the field (`outcome`
+    /// from [`Self::left_field`]) or the end of the input.
+    pub fn ended(mut self, outcome: KickOutcome, at: Moment, config: &EventConfig) -> Kick {
+        self.decide(config);
+        let receiver = self.deflected_by;
+        settle(self.kick, outcome, receiver, at)
     }
 }
 
-/// The outcome of a kick whose path ended at `robot`'s touch.
+/// `saved` when `robot` is its team's goalkeeper (from the referee), else `blocked`.
+fn shot_stopped_by(robot: RobotKey, frame: &Frame) -> KickOutcome {
+    let goalkeeper = match robot.team {
+        Team::Yellow => frame.referee.yellow_goalkeeper,
+        Team::Blue => frame.referee.blue_goalkeeper,
+    };
+    if robot.id == goalkeeper {
+        KickOutcome::Saved
+    } else {
+        KickOutcome::Blocked
+    }
+}
+
+/// The outcome of a kick whose path ended with `robot` controlling the ball.
 pub fn reception_outcome(kick: &Kick, robot: RobotKey, frame: &Frame) -> KickOutcome {
     if robot == kick.kicker {
         return KickOutcome::Stopped;
     }
     let same_team = robot.team == kick.kicker.team;
     match kick.target {
-        KickTarget::Shot if same_team => KickOutcome::Completed,
-        KickTarget::Shot => {
-            let goalkeeper = match robot.team {
-                Team::Yellow => frame.referee.yellow_goalkeeper,
-                Team::Blue => frame.referee.blue_goalkeeper,
-            };
-            if robot.id == goalkeeper {
-                KickOutcome::Saved
-            } else {
-                KickOutcome::Blocked
-            }
-        }
         _ if same_team => KickOutcome::Completed,
+        KickTarget::Shot => shot_stopped_by(robot, frame),
         _ => KickOutcome::Intercepted,
     }
 }
@@ -131,18 +277,12 @@ pub fn reception_start(kick: &Kick, robot: RobotKey) -> PossessionStart {
     }
 }
 
-/// The kick with its path ended at `t`, at `pos`.
-pub fn settle(
-    mut kick: Kick,
-    outcome: KickOutcome,
-    receiver: Option<RobotKey>,
-    t: f64,
-    pos: Vector2<f64>,
-) -> Kick {
+/// The kick with its path ended at `at`.
+fn settle(mut kick: Kick, outcome: KickOutcome, receiver: Option<RobotKey>, at: Moment) -> Kick {
     kick.outcome = outcome;
     kick.receiver = receiver;
-    kick.t_end_s = t.max(kick.t_s);
-    kick.end_pos = pos;
+    kick.t_end_s = at.t_s.max(kick.t_s);
+    kick.end_pos = at.ball;
     kick
 }
 
@@ -153,11 +293,13 @@ mod tests {
         A, B, C, DT, frame, kick_onto, kicked_ball, kicks, possessions, robot, run,
     };
     use crate::events::{PossessionEnd, PossessionStart};
+    use nalgebra::Vector2;
 
     #[test]
     fn a_completed_pass() {
-        // B waits at 3 m facing A; the ball stops on B's dribbler.
-        let (events, arrive) = kick_onto(B, 3.0, 2.0);
+        // B waits at 3 m facing A; the ball stops on B's dribbler. Yellow attacks −x, so the
+        // kick is aimed at B, not at a goal.
+        let (events, arrive) = kick_onto(B, 3.0, 2.0, false);
         let kick = kicks(&events);
         assert_eq!(kick.len(), 1);
         let kick = kick[0];
@@ -185,7 +327,7 @@ mod tests {
     #[test]
     fn a_kick_straight_into_an_opponent() {
         // C stands 0.5 m ahead of A, facing it; the ball stops against C.
-        let (events, _) = kick_onto(C, 0.5, 1.5);
+        let (events, _) = kick_onto(C, 0.5, 1.5, true);
         let kick = kicks(&events);
         assert_eq!(kick.len(), 1);
         // The ray from (0.11, 0) along +x hits the goal at +6 m that yellow attacks: a shot,
@@ -263,5 +405,126 @@ mod tests {
             (KickTarget::Clear, KickOutcome::Out)
         );
         assert!(kick[0].end_pos.y > 4.5 + 0.0215);
+    }
+
+    #[test]
+    fn a_brush_is_no_reception_and_the_ball_goes_on() {
+        // A shoots along +x. B stands 1.5 m ahead, 0.1 m beside the line, facing across it:
+        // the ball brushes it (its path comes within 0.1115 m) and rolls on to C, which takes
+        // it at 3 m: the shot was blocked by C, not received by B.
+        let stop_x = 3.0 - 0.1115;
+        let arrive = 0.5 + (stop_x - 0.1115) / 4.0;
+        let events = run(2.0, |t| {
+            let ball = if t < arrive {
+                kicked_ball(t)
+            } else {
+                (stop_x, 0.0, 0.0, 0.0)
+            };
+            frame(
+                t,
+                ball,
+                vec![
+                    robot(A, 0.0, 0.0, 0.0),
+                    robot(B, 1.5, 0.1, std::f64::consts::FRAC_PI_2),
+                    robot(C, 3.0, 0.0, std::f64::consts::PI),
+                ],
+                true,
+            )
+        });
+        let kick = kicks(&events);
+        assert_eq!(kick.len(), 1);
+        assert_eq!(
+            (kick[0].target, kick[0].outcome, kick[0].receiver),
+            (KickTarget::Shot, KickOutcome::Blocked, Some(C)),
+            "{kick:?}"
+        );
+        assert!((kick[0].t_end_s - arrive).abs() <= DT + 1e-9);
+    }
+
+    #[test]
+    fn a_deflection_that_ends_uncontrolled_is_deflected() {
+        // A clears along y = 1.2 (beside the goal mouth); opponent C, 0.1 m beside the line,
+        // brushes the ball, which rolls on over the goal line: `deflected`, C touched it.
+        let events = run(3.0, |t| {
+            let ball = if t < 0.5 {
+                (0.1115, 1.2, 0.0, 0.0)
+            } else {
+                (0.1115 + 4.0 * (t - 0.5), 1.2, 4.0, 0.0)
+            };
+            frame(
+                t,
+                ball,
+                vec![
+                    robot(A, 0.0, 1.2, 0.0),
+                    robot(C, 1.5, 1.3, std::f64::consts::FRAC_PI_2),
+                ],
+                true,
+            )
+        });
+        let kick = kicks(&events);
+        assert_eq!(kick.len(), 1);
+        assert_eq!(
+            (kick[0].target, kick[0].outcome, kick[0].receiver),
+            (KickTarget::Clear, KickOutcome::Deflected, Some(C)),
+            "{kick:?}"
+        );
+    }
+
+    #[test]
+    fn a_ball_stopping_against_a_robot_is_received() {
+        // The ball stops against B's side (not on its dribbler): B controls it.
+        let stop_x = 3.0 - 0.1115;
+        let arrive = 0.5 + (stop_x - 0.1115) / 4.0;
+        let events = run(2.0, |t| {
+            let ball = if t < arrive {
+                kicked_ball(t)
+            } else {
+                (stop_x, 0.0, 0.0, 0.0)
+            };
+            frame(
+                t,
+                ball,
+                vec![
+                    robot(A, 0.0, 0.0, 0.0),
+                    robot(B, 3.0, 0.0, std::f64::consts::FRAC_PI_2),
+                ],
+                true,
+            )
+        });
+        let kick = kicks(&events);
+        assert_eq!(
+            (kick[0].outcome, kick[0].receiver),
+            (KickOutcome::Completed, Some(B)),
+            "{kick:?}"
+        );
+        assert!((kick[0].t_end_s - arrive).abs() <= DT + 1e-9);
+        let p = possessions(&events);
+        assert_eq!((p[1].robot, p[1].start), (B, PossessionStart::Received));
+    }
+
+    #[test]
+    fn the_target_comes_from_the_first_part_of_the_path() {
+        // A kicks along +x toward B, who stands still on the line 3 m ahead when the kick is
+        // seen but leaves it at 2 m/s 50 ms later (a robot clearing the corridor): not a
+        // pass; the ray also misses the goal mouth (y = 1.5): a clear.
+        let events = run(1.5, |t| {
+            let ball = if t < 0.5 {
+                (0.1115, 1.5, 0.0, 0.0)
+            } else {
+                (0.1115 + 4.0 * (t - 0.5), 1.5, 4.0, 0.0)
+            };
+            let mut b = robot(B, 3.0, 1.5, std::f64::consts::PI);
+            if t >= 0.55 {
+                b.pos.y += 2.0 * (t - 0.55);
+                b.vel = Vector2::new(0.0, 2.0);
+            }
+            frame(t, ball, vec![robot(A, 0.0, 1.5, 0.0), b], true)
+        });
+        let kick = kicks(&events);
+        assert_eq!(
+            (kick[0].target, kick[0].intended_receiver),
+            (KickTarget::Clear, None),
+            "{kick:?}"
+        );
     }
 }

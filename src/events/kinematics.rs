@@ -1,40 +1,32 @@
 //! Motion models shared by the detectors and the pass evaluation: how long a ball kicked at a
-//! given speed takes to roll a distance (straight two-phase model: sliding, then rolling), and
-//! how long a robot starting at rest takes to cover a distance under speed and acceleration
-//! limits.
+//! given speed takes to roll a distance (the straight two-phase model of the geometry packet,
+//! [`BallModel`]: sliding, then rolling), and how long a robot starting at rest takes to cover
+//! a distance under speed and acceleration limits.
 
-/// The straight two-phase ball model (TIGERs `DIV_A`: slide −3 m/s², roll −0.26 m/s²,
-/// switch at 0.64 × the kick speed). Decelerations are positive numbers.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct BallRoll {
-    pub slide_decel_mps2: f64,
-    pub roll_decel_mps2: f64,
-    pub switch_ratio: f64,
-}
+use crate::world::geometry::BallModel;
 
-impl BallRoll {
-    /// Time (s) a ball kicked at `speed` (m/s) needs to roll `distance` (m); infinite when it
-    /// stops before.
-    pub fn travel_s(&self, speed: f64, distance: f64) -> f64 {
-        if distance <= 0.0 {
-            return 0.0;
-        }
-        if speed <= 0.0 {
-            return f64::INFINITY;
-        }
-        let switch = speed * self.switch_ratio;
-        let slide_len = (speed * speed - switch * switch) / (2.0 * self.slide_decel_mps2);
-        let time_at = |v0: f64, decel: f64, d: f64| {
-            let disc = v0 * v0 - 2.0 * decel * d;
-            (disc >= 0.0).then(|| (v0 - disc.sqrt()) / decel)
-        };
-        if distance <= slide_len {
-            return time_at(speed, self.slide_decel_mps2, distance).unwrap_or(f64::INFINITY);
-        }
-        let slide_s = (speed - switch) / self.slide_decel_mps2;
-        time_at(switch, self.roll_decel_mps2, distance - slide_len)
-            .map_or(f64::INFINITY, |roll| slide_s + roll)
+/// Time (s) a ball kicked at `speed` (m/s) needs to roll `distance` (m) under the straight
+/// two-phase `model` (sliding, then rolling once the speed falls below `k_switch` × the kick
+/// speed); infinite when it stops before.
+pub fn ball_travel_s(model: &BallModel, speed: f64, distance: f64) -> f64 {
+    if distance <= 0.0 {
+        return 0.0;
     }
+    if speed <= 0.0 {
+        return f64::INFINITY;
+    }
+    let (slide, roll) = (model.acc_slide_mps2, model.acc_roll_mps2);
+    let switch = speed * model.k_switch;
+    let slide_len = (speed * speed - switch * switch) / (2.0 * slide);
+    let time_at = |v0: f64, decel: f64, d: f64| {
+        let disc = v0 * v0 - 2.0 * decel * d;
+        (disc >= 0.0).then(|| (v0 - disc.sqrt()) / decel)
+    };
+    if distance <= slide_len {
+        return time_at(speed, slide, distance).unwrap_or(f64::INFINITY);
+    }
+    let slide_s = (speed - switch) / slide;
+    time_at(switch, roll, distance - slide_len).map_or(f64::INFINITY, |rest| slide_s + rest)
 }
 
 /// Time (s) a robot at rest needs to cover `distance` (m) accelerating at `accel` (m/s²) up to
@@ -53,22 +45,22 @@ pub fn robot_travel_s(distance: f64, max_speed: f64, accel: f64) -> f64 {
 mod tests {
     use super::*;
 
-    const MODEL: BallRoll = BallRoll {
-        slide_decel_mps2: 3.0,
-        roll_decel_mps2: 0.26,
-        switch_ratio: 0.64,
+    const MODEL: BallModel = BallModel {
+        acc_slide_mps2: 3.0,
+        acc_roll_mps2: 0.26,
+        k_switch: 0.64,
     };
 
     #[test]
     fn ball_times_by_hand() {
         // 4 m/s: slides until 2.56 m/s over (16 − 6.5536)/6 = 1.5744 m in 0.48 s.
-        assert!((MODEL.travel_s(4.0, 1.5744) - 0.48).abs() < 1e-3);
+        assert!((ball_travel_s(&MODEL, 4.0, 1.5744) - 0.48).abs() < 1e-3);
         // Then rolls: 1 m more at 2.56 m/s with −0.26 m/s²: (2.56 − √(6.5536 − 0.52))/0.26.
         let roll = (2.56 - (2.56f64 * 2.56 - 0.52).sqrt()) / 0.26;
-        assert!((MODEL.travel_s(4.0, 2.5744) - (0.48 + roll)).abs() < 1e-9);
+        assert!((ball_travel_s(&MODEL, 4.0, 2.5744) - (0.48 + roll)).abs() < 1e-9);
         // A 1 m/s ball stops after 0.091 + 0.788 m: it never reaches 2 m.
-        assert!(MODEL.travel_s(1.0, 2.0).is_infinite());
-        assert_eq!(MODEL.travel_s(3.0, 0.0), 0.0);
+        assert!(ball_travel_s(&MODEL, 1.0, 2.0).is_infinite());
+        assert_eq!(ball_travel_s(&MODEL, 3.0, 0.0), 0.0);
     }
 
     #[test]

@@ -15,7 +15,7 @@ pub mod kinematics;
 pub mod moment;
 pub mod possession;
 #[cfg(test)]
-mod scenes;
+pub(crate) mod scenes;
 pub mod team_possession;
 pub mod touch;
 pub mod types;

@@ -10,11 +10,6 @@ use super::moment::Moment;
 use super::types::{Event, Possession, PossessionEnd, PossessionStart};
 use crate::world::{Frame, RobotKey, RobotState};
 
-/// A possessor that is farther than this (m) from the ball no longer controls it: twice the
-/// largest radius at which an align-non-dribbling robot circles the resting ball (0.24 m,
-/// reference-log README), with margin.
-const LOST_DISTANCE_M: f64 = 1.0;
-
 #[derive(Clone, Debug)]
 struct OpenPossession {
     robot: RobotKey,
@@ -152,7 +147,7 @@ impl PossessionTracker {
         if own.is_none()
             && frame
                 .robot(holder)
-                .is_some_and(|r: &RobotState| (r.pos - at.ball).norm() > LOST_DISTANCE_M)
+                .is_some_and(|r: &RobotState| (r.pos - at.ball).norm() > config.lost_distance_m)
         {
             self.close(at, PossessionEnd::Lost, None, None, out);
         }

@@ -100,8 +100,9 @@ pub fn kicked_ball(t: f64) -> (f64, f64, f64, f64) {
 }
 
 /// A kicks at t = 0.5 toward `other`, which waits at (`x`, 0) facing A; the ball stops on
-/// its dribbler. Returns the events and when the ball arrived.
-pub fn kick_onto(other: RobotKey, x: f64, end: f64) -> (Vec<Event>, f64) {
+/// its dribbler. Yellow attacks +x (the kick is aimed at the goal) when `toward_goal`, else
+/// −x. Returns the events and when the ball arrived.
+pub fn kick_onto(other: RobotKey, x: f64, end: f64, toward_goal: bool) -> (Vec<Event>, f64) {
     let stop_x = x - 0.1115;
     let arrive = 0.5 + (stop_x - 0.1115) / 4.0;
     let events = run(end, |t| {
@@ -110,7 +111,7 @@ pub fn kick_onto(other: RobotKey, x: f64, end: f64) -> (Vec<Event>, f64) {
         } else {
             (stop_x, 0.0, 0.0, 0.0)
         };
-        frame(
+        let mut f = frame(
             t,
             ball,
             vec![
@@ -118,7 +119,11 @@ pub fn kick_onto(other: RobotKey, x: f64, end: f64) -> (Vec<Event>, f64) {
                 robot(other, x, 0.0, std::f64::consts::PI),
             ],
             true,
-        )
+        );
+        if !toward_goal {
+            f.referee.positive_half = Some(Team::Yellow);
+        }
+        f
     });
     (events, arrive)
 }

@@ -31,9 +31,9 @@ pub enum KickTarget {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum KickOutcome {
-    /// A teammate of the kicker touched it first.
+    /// A teammate of the kicker controlled it first (received it).
     Completed,
-    /// An opponent touched it first (for shots: a field player, see `Blocked`/`Saved`).
+    /// An opponent controlled it first (for shots see `Blocked`/`Saved`).
     Intercepted,
     /// It left the field (not into the attacked goal).
     Out,
@@ -47,6 +47,9 @@ pub enum KickOutcome {
     Blocked,
     /// A shot that left the field outside the goal.
     Missed,
+    /// Someone touched the ball on the way without controlling it, and then nobody did
+    /// (it left the field or came to rest).
+    Deflected,
 }
 
 impl KickOutcome {
@@ -60,6 +63,7 @@ impl KickOutcome {
             KickOutcome::Saved => "saved",
             KickOutcome::Blocked => "blocked",
             KickOutcome::Missed => "missed",
+            KickOutcome::Deflected => "deflected",
         }
     }
 }
@@ -79,10 +83,11 @@ pub struct Kick {
     pub speed_mps: f64,
     pub direction_rad: f64,
     pub target: KickTarget,
-    /// The teammate closest to the kick line (passes only).
+    /// The teammate the pass was aimed at (passes only).
     pub intended_receiver: Option<RobotKey>,
     pub outcome: KickOutcome,
-    /// The first robot to touch the ball after the kick.
+    /// The robot that controlled the ball after the kick; when nobody did, the first that
+    /// touched it.
     pub receiver: Option<RobotKey>,
     /// When the path ended (touch, leaving the field, rest, stoppage).
     pub t_end_s: f64,

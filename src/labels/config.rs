@@ -40,6 +40,9 @@ pub struct LabelConfig {
     /// The speed (m/s) at which passes are assumed to be kicked when timing the ball. Default
     /// 4.0: between the league's usual pass speeds and its 6.5 m/s limit.
     pub pass_speed_mps: f64,
+    /// The speed (m/s) at which shots are assumed to be kicked. Default 6.0: the rules' 6.5
+    /// m/s limit less a margin for accuracy.
+    pub shot_speed_mps: f64,
     /// Pass distance (m) at which the distance factor is one half. Default 6.0 (half a Div A
     /// field length: passes beyond it are rare and imprecise).
     pub distance_half_m: f64,
@@ -91,6 +94,7 @@ impl Default for LabelConfig {
             intercept_max_accel_mps2: 3.0,
             intercept_margin_width_s: 1.0,
             pass_speed_mps: 4.0,
+            shot_speed_mps: 6.0,
             distance_half_m: 6.0,
             distance_width_m: 3.0,
             open_angle_full_rad: 0.3,

@@ -16,20 +16,13 @@
 use nalgebra::Vector2;
 
 use super::config::LabelConfig;
-use crate::events::kinematics::{BallRoll, robot_travel_s};
+use crate::events::kinematics::{ball_travel_s, robot_travel_s};
 use crate::world::{Frame, RobotKey};
 
-/// The speed (m/s) a shot is assumed to be kicked at: the league's 6.5 m/s limit, less a
-/// margin for accuracy.
-const SHOT_SPEED_MPS: f64 = 6.0;
-/// Sampling step (m) along a path when looking for the best interception point.
+/// Sampling step (m) along a path when looking for the best interception point. Fixed, not a
+/// setting: a numerical resolution, well below a robot's 0.18 m width, so no opponent slips
+/// between two samples.
 const PATH_STEP_M: f64 = 0.05;
-/// The ball model used to time passes (TIGERs `DIV_A` straight two-phase constants).
-const BALL: BallRoll = BallRoll {
-    slide_decel_mps2: 3.0,
-    roll_decel_mps2: 0.26,
-    switch_ratio: 0.64,
-};
 
 /// `1 / (1 + exp((8 / width)(offset − x)))`: rises from 0.018 to 0.982 over `width` around
 /// `offset` (the Thunderbots convention).
@@ -72,7 +65,7 @@ pub fn evaluate_shot(world: &Frame, from: RobotKey, goal_sign: f64, config: &Lab
     let open_angle = open_angle(world, from, start, a, b);
     let open = (open_angle / config.open_angle_full_rad).min(1.0);
     let centre = Vector2::new(x, 0.0);
-    let intercept = no_interception(world, from, start, centre, SHOT_SPEED_MPS, config);
+    let intercept = no_interception(world, from, start, centre, config.shot_speed_mps, config);
     open * intercept * distance_factor((centre - start).norm(), config)
 }
 
@@ -170,7 +163,7 @@ fn no_interception(
                 .map(|i| {
                     let s = length * i as f64 / steps as f64;
                     let point = start + direction * s;
-                    let ball_s = BALL.travel_s(speed, s);
+                    let ball_s = ball_travel_s(&world.geometry.ball_model, speed, s);
                     let robot_s = config.intercept_reaction_s
                         + robot_travel_s(
                             (opponent.pos - point).norm() - reach,

@@ -1,6 +1,15 @@
 //! [`Labeler`]: labels every possession as the event detector settles it, from the frames it
 //! spanned. Push frames and events in order; frames are kept only for the last
 //! [`FRAME_BUFFER_S`] seconds, so memory stays bounded whatever the length of the match.
+//!
+//! The paper's skills act from the moment the robot goes for the ball, not from when it holds
+//! it: align-non-dribbling circles a *loose* ball and kicks on first contact. So a possession
+//! of a loose ball (start `collected`) is labelled from its **approach**: going back from the
+//! moment the robot took the ball, as long as the robot was driving at the ball (faster than
+//! [`LabelConfig::standoff_radial_speed_mps`]) or within [`LabelConfig::orbit_radius_m`] of
+//! it, but not before the ball became loose (the previous possession or kick path ended).
+//! The SDA, P (with d_ρ then, so M_enter matters as in the paper's Fig. 3) and the maneuver
+//! are evaluated from the approach on; the possession's start time stays the take.
 
 use std::collections::VecDeque;
 
@@ -13,11 +22,13 @@ use super::predicates::{aligned, possession_threat};
 use super::row::{PossessionLabel, Side, Skill};
 use super::sda;
 use crate::events::field::attacked_goal_sign;
-use crate::events::{Event, EventConfig, Kick, KickTarget, Possession};
+use crate::events::{Event, EventConfig, Kick, KickTarget, Possession, PossessionStart};
 use crate::world::{Frame, RobotKey, Team};
 
-/// How many seconds of frames are kept for possessions still open. Longer than any possession
-/// the league's rules allow without a kick (the ball may not be held for long).
+/// How many seconds of frames are kept for possessions still open. Fixed, not a setting: it
+/// bounds memory, and is longer than any possession the rules let last (the game controller
+/// calls no progress after 5 s in Division A and 10 s in B, `ssl-game-controller`
+/// `process_noprogress.go`; a 30 s possession is three times the longer).
 pub const FRAME_BUFFER_S: f64 = 30.0;
 
 /// The target p_t of a possession.
@@ -42,6 +53,8 @@ pub struct Labeler {
     frames: VecDeque<Frame>,
     pending: Vec<Pending>,
     labels: Vec<PossessionLabel>,
+    /// When the ball last became loose: the end of the latest possession or kick path.
+    loose_since_s: f64,
 }
 
 impl Labeler {
@@ -53,6 +66,7 @@ impl Labeler {
             frames: VecDeque::new(),
             pending: Vec::new(),
             labels: Vec::new(),
+            loose_since_s: f64::NEG_INFINITY,
         }
     }
 
@@ -72,14 +86,22 @@ impl Labeler {
     pub fn push_event(&mut self, event: &Event) {
         match event {
             Event::Possession(possession) => {
-                let frames: Vec<Frame> = self
+                let from = if possession.start == PossessionStart::Collected {
+                    self.loose_since_s.min(possession.t_start_s)
+                } else {
+                    possession.t_start_s
+                };
+                let mut frames: Vec<Frame> = self
                     .frames
                     .iter()
-                    .filter(|f| {
-                        f.t_s >= possession.t_start_s - 1e-9 && f.t_s <= possession.t_end_s + 1e-9
-                    })
+                    .filter(|f| f.t_s >= from - 1e-9 && f.t_s <= possession.t_end_s + 1e-9)
                     .cloned()
                     .collect();
+                if possession.start == PossessionStart::Collected {
+                    let approach = self.approach_start(possession, &frames);
+                    frames.drain(..approach);
+                }
+                self.loose_since_s = self.loose_since_s.max(possession.t_end_s);
                 if possession.kick.is_some() {
                     self.pending.push(Pending {
                         possession: possession.clone(),
@@ -91,6 +113,7 @@ impl Labeler {
                 }
             }
             Event::Kick(kick) => {
+                self.loose_since_s = self.loose_since_s.max(kick.t_end_s);
                 if let Some(i) = self
                     .pending
                     .iter()
@@ -117,6 +140,30 @@ impl Labeler {
                 .then(a.robot_id.cmp(&b.robot_id))
         });
         self.labels
+    }
+
+    /// The index in `frames` (in time order, the last ones those of the possession) of the
+    /// frame where `possession`'s robot started to go for the ball (see the module
+    /// documentation).
+    fn approach_start(&self, possession: &Possession, frames: &[Frame]) -> usize {
+        let taken = frames
+            .iter()
+            .position(|f| f.t_s >= possession.t_start_s - 1e-9)
+            .unwrap_or(frames.len());
+        let going_for_ball = |frame: &Frame| {
+            let (Some(ball), Some(robot)) = (frame.ball, frame.robot(possession.robot)) else {
+                return false;
+            };
+            let to_ball = ball.pos - robot.pos;
+            let distance = to_ball.norm();
+            let closing_mps = (robot.vel - ball.vel).dot(&to_ball) / distance.max(1e-9);
+            distance <= self.config.orbit_radius_m
+                || closing_mps > self.config.standoff_radial_speed_mps
+        };
+        frames[..taken]
+            .iter()
+            .rposition(|f| !going_for_ball(f))
+            .map_or(0, |i| i + 1)
     }
 
     fn target_point(target: Target, frame: &Frame) -> Option<Vector2<f64>> {
@@ -210,7 +257,8 @@ impl Labeler {
             (false, false, f64::NAN)
         };
         let maneuver = classify(&features(robot, &with_ball, &self.events, config), config);
-        let ball_start = start.ball.map_or(possession.start_pos, |b| b.pos);
+        // Where the ball was when the robot took it (the approach may start elsewhere).
+        let ball_start = possession.start_pos;
         let side = match attacked_goal_sign(robot.team, &start.referee) {
             Some(sign) if ball_start.x * sign < 0.0 => Side::Defensive,
             _ => Side::Offensive,
@@ -263,5 +311,118 @@ impl Labeler {
             y_end_m: possession.end_pos.y,
             side,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::f64::consts::FRAC_PI_2;
+
+    use nalgebra::Vector2;
+
+    use super::*;
+    use crate::events::EventDetector;
+    use crate::events::scenes::{A, B, C, DT, frame, robot};
+    use crate::world::RobotState;
+
+    /// Runs the detector and the labeller over a 60 Hz scene from t = 0 to `end`.
+    fn label(end: f64, scene: impl Fn(f64) -> Frame) -> Vec<PossessionLabel> {
+        let mut detector = EventDetector::new(EventConfig::default());
+        let mut labeler = Labeler::new("scene", EventConfig::default(), LabelConfig::default());
+        let mut events = Vec::new();
+        let mut t = 0.0;
+        while t <= end {
+            let f = scene(t);
+            detector.push(&f, &mut events);
+            labeler.push_frame(f);
+            for event in events.drain(..) {
+                labeler.push_event(&event);
+            }
+            t += DT;
+        }
+        detector.finish(&mut events);
+        for event in events.drain(..) {
+            labeler.push_event(&event);
+        }
+        labeler.finish()
+    }
+
+    /// A holds the ball at the origin from the start, then from 0.5 s moves 1.5 m away
+    /// sideways (−y) and leaves it loose; B (at `b`) kicks it along +x at `kick_s`.
+    fn loose_ball_scene(t: f64, kick_s: f64, b: RobotState, others: &[RobotState]) -> Frame {
+        let a_y = -3.0 * (t - 0.5).clamp(0.0, 0.5);
+        let ball = if t < kick_s {
+            (0.0, 0.0, 0.0, 0.0)
+        } else {
+            (4.0 * (t - kick_s), 0.0, 4.0, 0.0)
+        };
+        let mut robots = vec![robot(A, -0.1115, a_y, 0.0), b];
+        robots.extend_from_slice(others);
+        let mut f = frame(t, ball, robots, true);
+        // Yellow attacks −x: the kick along +x is neither a shot nor a pass, which does not
+        // matter here.
+        f.referee.positive_half = Some(Team::Yellow);
+        f
+    }
+
+    #[test]
+    fn align_non_dribbling_around_a_loose_ball_is_a_d() {
+        // B circles the loose ball at 0.2 m from bearing π/2 to π (1.0–2.0 s), drives in
+        // (2.0–2.2 s) and kicks on first contact: it never held the ball.
+        let kick_s = 2.2;
+        let labels = label(3.0, |t| {
+            let b = if t < 2.0 {
+                let bearing = FRAC_PI_2 + FRAC_PI_2 * (t - 1.0).clamp(0.0, 1.0);
+                let pos = Vector2::new(0.2 * bearing.cos(), 0.2 * bearing.sin());
+                let mut b = robot(B, pos.x, pos.y, (-pos.y).atan2(-pos.x));
+                if (1.0..2.0).contains(&t) {
+                    b.vel = Vector2::new(-pos.y, pos.x) * FRAC_PI_2;
+                }
+                b
+            } else {
+                let x = -0.2 + (0.2 - 0.1115) * ((t - 2.0) / 0.2).min(1.0);
+                let mut b = robot(B, x, 0.0, 0.0);
+                b.vel = Vector2::new(if t < kick_s { 0.44 } else { 0.0 }, 0.0);
+                b
+            };
+            loose_ball_scene(t, kick_s, b, &[])
+        });
+        let b = labels
+            .iter()
+            .find(|l| l.robot_id == B.id)
+            .expect("B's possession");
+        assert_eq!(b.maneuver, Skill::AlignNonDribbling, "{b:?}");
+        assert_eq!(b.end, "kick");
+        assert!((b.t_start_s - kick_s).abs() < 2.0 * DT, "{}", b.t_start_s);
+    }
+
+    #[test]
+    fn the_threat_is_evaluated_when_the_robot_goes_for_the_ball() {
+        // B waits 1 m from the loose ball until 1.2 s, then drives straight in at 2 m/s and
+        // kicks on contact; opponent C stands 1.3 m from the ball. When B goes for the ball
+        // d_ρ = 1.0: 1.0 + 0.5 · 1.0 > 1.3, a threat (the M_enter branch); at the contact
+        // d_ρ = 0.11 and C is beyond M_exit: no threat.
+        let go_s = 1.2;
+        let kick_s = go_s + (1.0 - 0.1115) / 2.0;
+        let labels = label(3.0, |t| {
+            let x = -1.0 + 2.0 * (t - go_s).clamp(0.0, kick_s - go_s);
+            let mut b = robot(B, x, 0.0, 0.0);
+            if (go_s..kick_s).contains(&t) {
+                b.vel = Vector2::new(2.0, 0.0);
+            }
+            loose_ball_scene(t, kick_s, b, &[robot(C, 0.0, 1.3, -FRAC_PI_2)])
+        });
+        let b = labels
+            .iter()
+            .find(|l| l.robot_id == B.id)
+            .expect("B's possession");
+        assert!(b.threat_at_start, "{b:?}");
+        assert_eq!(b.maneuver, Skill::Kick, "{b:?}");
+        // A, holding the ball with C 1.3 m away, was under no threat.
+        let a = labels
+            .iter()
+            .find(|l| l.robot_id == A.id)
+            .expect("A's possession");
+        assert!(!a.threat_at_start, "{a:?}");
     }
 }

@@ -77,6 +77,17 @@ mod tests {
         // M_enter branch: d_ρ = 1.0 → threshold 1.5: opponent at 1.49 threatens, 1.51 not.
         assert!(possession_threat(1.0, 1.49, 0.5, 0.5));
         assert!(!possession_threat(1.0, 1.51, 0.5, 0.5));
+        // A robot still 0.6 m from the ball (going for it): the M_enter branch alone decides
+        // for an opponent beyond M_exit: 0.6 + 0.6·0.5 = 0.9 m.
+        assert!(possession_threat(0.6, 0.85, 0.5, 0.5));
+        assert!(!possession_threat(0.6, 0.95, 0.5, 0.5));
+        // The M_exit branch alone: d_ρ = 0.2 gives 0.3 m < d_T, but d_T = 0.45 < M_exit.
+        assert!(possession_threat(0.2, 0.45, 0.5, 0.5));
+        assert!(!possession_threat(0.2, 0.55, 0.5, 0.5));
+        // Both branches at once, and a larger gain: d_ρ = 0.4, M_enter = 1 → 0.8 m.
+        assert!(possession_threat(0.4, 0.3, 1.0, 0.5));
+        assert!(possession_threat(0.4, 0.79, 1.0, 0.5));
+        assert!(!possession_threat(0.4, 0.81, 1.0, 0.5));
         // With M_enter = 0 the first branch is d_ρ > d_T.
         assert!(possession_threat(0.8, 0.7, 0.0, 0.5));
         assert!(!possession_threat(0.6, 0.7, 0.0, 0.5));

@@ -2,6 +2,7 @@
 //! state and the field geometry, in SI units (m, m/s, rad). Every later stage (events, labels,
 //! statistics) reads only [`Frame`]s.
 
+use super::geometry::BallModel;
 use nalgebra::Vector2;
 
 /// A team colour.
@@ -100,6 +101,9 @@ pub struct Geometry {
     pub penalty_area_width_m: f64,
     pub ball_radius_m: f64,
     pub max_robot_radius_m: f64,
+    /// How the ball rolls: the geometry packet's straight two-phase model where the stream
+    /// has one, else TIGERs' `DIV_A` constants. Events and the pass evaluation both use it.
+    pub ball_model: BallModel,
 }
 
 /// One state of the game.

@@ -49,6 +49,7 @@ impl Division {
                 penalty_area_width_m: 3.6,
                 ball_radius_m: BALL_RADIUS_M,
                 max_robot_radius_m: MAX_ROBOT_RADIUS_M,
+                ball_model: BallModel::default(),
             },
             Division::B => Geometry {
                 field_length_m: 9.0,
@@ -60,6 +61,7 @@ impl Division {
                 penalty_area_width_m: 2.0,
                 ball_radius_m: BALL_RADIUS_M,
                 max_robot_radius_m: MAX_ROBOT_RADIUS_M,
+                ball_model: BallModel::default(),
             },
         }
     }
@@ -129,6 +131,7 @@ pub fn from_field_size(field: &proto::SslGeometryFieldSize, fallback: &Geometry)
         penalty_area_width_m: length_or(field.penalty_area_width, fallback.penalty_area_width_m),
         ball_radius_m: radius_or(field.ball_radius, fallback.ball_radius_m),
         max_robot_radius_m: radius_or(field.max_robot_radius, fallback.max_robot_radius_m),
+        ball_model: fallback.ball_model,
     }
 }
 
@@ -154,6 +157,7 @@ pub fn from_legacy_field_size(
         penalty_area_width_m: width,
         ball_radius_m: fallback.ball_radius_m,
         max_robot_radius_m: fallback.max_robot_radius_m,
+        ball_model: fallback.ball_model,
     }
 }
 
@@ -186,6 +190,7 @@ impl GeometryTracker {
         if let Some(model) = data.models.as_ref().and_then(BallModel::from_models) {
             self.ball_model = model;
         }
+        self.sync_ball_model();
     }
 
     /// Takes a type-2 geometry packet (ignored once type-4 geometry was seen).
@@ -206,6 +211,14 @@ impl GeometryTracker {
     pub fn set_default(&mut self, division: Division) {
         if self.current.is_none() {
             self.current = Some((division.geometry(), GeometryOrigin::Default(division)));
+        }
+        self.sync_ball_model();
+    }
+
+    /// The geometry frames carry has the latest ball model.
+    fn sync_ball_model(&mut self) {
+        if let Some((geometry, _)) = &mut self.current {
+            geometry.ball_model = self.ball_model;
         }
     }
 
