@@ -5,7 +5,8 @@
 # `pyarrow` from PyPI into a virtual environment and runs scripts/check-exports.py.
 #
 # Usage: scripts/check-exports.sh [PATH_TO_SSL_SKILLS_BINARY]
-# Exits 0 with a SKIP line only when the package index cannot be reached.
+# Exits 0 with a SKIP line only when the package index cannot be reached and CI is not
+# `true`; under CI a check that cannot install its packages fails.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 

@@ -5,7 +5,8 @@
 # message with the schema embedded in the file (scripts/mcap_interop.py).
 #
 # Usage: scripts/check-mcap-interop.sh [PATH_TO_SSL_SKILLS_BINARY]
-# Exits 0 with a SKIP line only when the package index cannot be reached.
+# Exits 0 with a SKIP line only when the package index cannot be reached and CI is not
+# `true`; under CI a check that cannot install its packages fails.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 

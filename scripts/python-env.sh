@@ -4,7 +4,9 @@
 #
 # After `check_setup NAME BINARY_ARG`: $bin is the ssl-skills binary, $work a scratch folder
 # removed on exit. `ensure_venv VENV "IMPORTS" PACKAGE...` creates or reuses VENV; when pip
-# cannot reach the package index it prints a SKIP line and exits 0, any other failure exits 1.
+# cannot reach the package index it prints a SKIP line and exits 0 — except under CI (`CI=true`,
+# as CI services and `.ci/run` set it), where a check that cannot run is a failure — and any
+# other failure exits 1.
 
 check_setup() {
     check_name="$1"
@@ -27,7 +29,8 @@ ensure_venv() {
     python3 -m venv "$venv"
     if ! "$venv/bin/pip" install --quiet --disable-pip-version-check \
         --retries 2 --timeout 30 "$@" >"$work/pip.log" 2>&1; then
-        if grep -qiE "connection|network|resolve|timed out|unreachable|proxy|Temporary failure" "$work/pip.log"; then
+        if [[ "${CI:-}" != "true" ]] &&
+            grep -qiE "connection|network|resolve|timed out|unreachable|proxy|Temporary failure" "$work/pip.log"; then
             echo "SKIP: $check_name: the package index cannot be reached (pip install failed):"
             tail -n 3 "$work/pip.log"
             exit 0

@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use crate::config::Config;
-use crate::error::Diagnostics;
+use crate::error::{Diagnostics, WarningKind};
 use crate::events::crosscheck::{CrossCheckSummary, RefereeCrossCheck};
 use crate::events::team_possession::{TeamPossession, TeamPossessionTime};
 use crate::events::{Event, EventDetector};
@@ -24,6 +24,48 @@ pub struct LabelRun {
 
 /// How many frames pass between progress reports.
 const PROGRESS_EVERY_FRAMES: u64 = 600;
+
+/// A recording with no referee message in its first this many seconds is a lab recording
+/// (no game controller): it is analysed as if the game were running. Fixed, not a setting: a
+/// game controller publishes its state continuously, tens of times a second in official logs
+/// (65.8 Hz in one, `shared/reference/ssl-protocols.md`), so one second without a message means
+/// there is none.
+const NO_REFEREE_GRACE_S: f64 = 1.0;
+
+/// Watches for referee messages; without any, marks frames as running once
+/// [`NO_REFEREE_GRACE_S`] has passed.
+#[derive(Debug, Default)]
+struct RefereeWatch {
+    seen: bool,
+    assumed_running: bool,
+}
+
+impl RefereeWatch {
+    fn message(&mut self, message: &Message) {
+        if matches!(message, Message::Referee(_)) {
+            self.seen = true;
+        }
+    }
+
+    fn frame(&mut self, frame: &mut Frame) {
+        if !self.seen && frame.t_s >= NO_REFEREE_GRACE_S {
+            self.assumed_running = true;
+        }
+        if self.assumed_running && !self.seen {
+            frame.referee.running = true;
+        }
+    }
+
+    /// The warning to give at the end, if the game was assumed to run.
+    fn warning(&self) -> Option<String> {
+        self.assumed_running.then(|| {
+            format!(
+                "no referee messages in the first {NO_REFEREE_GRACE_S:.0} s: analysed as if the \
+                 game were running from then on (a recording without a game controller)"
+            )
+        })
+    }
+}
 
 /// The match name of an input: its file name without directories and the extensions
 /// `.log`, `.gz`, `.mcap`, `.csv`, `.parquet`.
@@ -56,11 +98,14 @@ fn stream_frames(
     let total = records.info().file_bytes;
     let mut messages = MessageStream::new(records);
     let mut builder = FrameBuilder::new(config.world.clone());
+    let mut referee = RefereeWatch::default();
     let mut frames = 0u64;
     while let Some(message) = messages.next() {
         on_message(&message.message);
+        referee.message(&message.message);
         builder.push(&message);
-        while let Some(frame) = builder.pop_frame() {
+        while let Some(mut frame) = builder.pop_frame() {
+            referee.frame(&mut frame);
             on_frame(frame);
             frames += 1;
             if frames.is_multiple_of(PROGRESS_EVERY_FRAMES) {
@@ -69,11 +114,19 @@ fn stream_frames(
         }
     }
     builder.finish();
-    while let Some(frame) = builder.pop_frame() {
+    while let Some(mut frame) = builder.pop_frame() {
+        referee.frame(&mut frame);
         on_frame(frame);
     }
     on_progress(messages.records().bytes_consumed(), total);
-    Ok(messages.into_records().into_diagnostics())
+    let mut diagnostics = messages.into_records().into_diagnostics();
+    // The world model's own warnings (geometry guessed, tracker source switched, …) and the
+    // missing referee belong with the input's warnings: every subcommand prints those.
+    let world_warnings = builder.stats().warnings.into_iter();
+    for warning in world_warnings.chain(referee.warning()) {
+        diagnostics.warn(WarningKind::Assumption, None, warning);
+    }
+    Ok(diagnostics)
 }
 
 /// Labels every possession of an input. `on_progress` gets the bytes read so far and the

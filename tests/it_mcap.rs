@@ -579,3 +579,45 @@ fn fuzz_regression_string_length_beyond_the_record_is_skipped() {
         diagnostics.warnings
     );
 }
+
+/// `frames --topic` reaches the reader: a topic the recording lacks is named in a warning, and
+/// an SSL log says the option does not apply.
+#[test]
+fn frames_honours_topic() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("frames.csv");
+    let out = out.to_str().unwrap();
+    let mcap = reference("match-11v11.mcap");
+    let output = run(&[
+        "frames",
+        mcap.to_str().unwrap(),
+        "--topic",
+        "/nope",
+        "--to",
+        "1",
+        "-o",
+        out,
+    ]);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(code(&output), 0, "{stderr}");
+    assert!(
+        stderr.contains("--topic /nope: the file has no such channel"),
+        "{stderr}"
+    );
+    let log = reference("short-6v6.log");
+    let output = run(&[
+        "frames",
+        log.to_str().unwrap(),
+        "--topic",
+        "/vision",
+        "--to",
+        "1",
+        "-o",
+        out,
+    ]);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        stderr.contains("--topic applies to MCAP inputs only"),
+        "{stderr}"
+    );
+}

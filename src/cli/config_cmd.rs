@@ -1,6 +1,7 @@
 //! `ssl-skills config`: prints the configuration as TOML — with `--default` the built-in
-//! defaults, otherwise what `--config FILE` gives (defaults filled in) — so a user can start a
-//! file of their own from it.
+//! defaults, otherwise what `--config FILE` gives (defaults filled in) — each setting under a
+//! comment with its meaning, unit, default and source, so a user can start a file of their own
+//! from it.
 
 use std::io::Write as _;
 
@@ -23,6 +24,6 @@ pub(super) fn run(context: &Context, args: &ConfigArgs) -> anyhow::Result<Outcom
         context.config.clone()
     };
     let mut stdout = std::io::stdout().lock();
-    stdout.write_all(config.to_toml()?.as_bytes())?;
+    stdout.write_all(config.to_documented_toml()?.as_bytes())?;
     Ok(Outcome::Success)
 }

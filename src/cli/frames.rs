@@ -88,7 +88,7 @@ pub(super) fn run(context: &Context, args: &FramesArgs) -> anyhow::Result<Outcom
     if !(args.rate.is_finite() && args.rate > 0.0) {
         bail!("--rate must be a positive number of frames per second");
     }
-    let options = context.open_options(args.window.window());
+    let options = context.input_options(&args.window);
     let mut config = WorldConfig {
         source: match args.source {
             Source::Auto => SourceChoice::Auto,

@@ -143,19 +143,12 @@ struct Context {
 }
 
 impl Context {
-    fn open_options(&self, window: TimeWindow) -> OpenOptions {
-        OpenOptions {
-            window,
-            strict: self.strict,
-            topics: Vec::new(),
-        }
-    }
-
-    /// Input options from a subcommand's selection arguments.
+    /// Input options from a subcommand's selection arguments (time window and MCAP topics).
     fn input_options(&self, selection: &WindowArgs) -> OpenOptions {
         OpenOptions {
+            window: selection.window(),
+            strict: self.strict,
             topics: selection.topic.clone(),
-            ..self.open_options(selection.window())
         }
     }
 
