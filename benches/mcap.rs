@@ -2,8 +2,11 @@
 //! reference game `match-11v11.log.gz` (315 435 messages: vision, legacy vision, referee,
 //! tracker) written at run time with our own writers as a plain `.log`, a `.log.gz`, an MCAP with
 //! zstd chunks (what `convert` writes) and one with lz4 chunks. Each benchmark opens the file
-//! through `open()` (memory-mapped for MCAP) and reads every record, then also decodes every
+//! through `open()` (MCAP files are read into memory) and reads every record, then also decodes every
 //! payload. Throughput is counted in payload bytes, identical for every format.
+//!
+//! The two ROS 2 sample recordings (`fixtures/ros2/`) are read the same way, counted in
+//! messages per second: CDR decoding and the mapping to protobuf records are what they add.
 //!
 //! Run with `cargo bench --bench mcap`; figures go to `docs/benchmarks/mcap.md`.
 
@@ -102,6 +105,25 @@ fn bench(c: &mut Criterion) {
         group.bench_function(*name, |b| b.iter(|| count_messages(path)));
     }
     group.finish();
+
+    // ROS 2 recordings: CDR decoding and the mapping to protobuf records, then the same
+    // protobuf decoding as above. Throughput in messages.
+    let fixtures = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/ros2");
+    for (name, file) in [
+        ("ros2-ateam", "ateam-match-11v11-60s.mcap"),
+        ("ros2-consai", "consai-short-6v6.mcap"),
+    ] {
+        let path = fixtures.join(file);
+        let messages = count_records(&path);
+        eprintln!("{name}: {messages} messages");
+        let mut group = c.benchmark_group(name);
+        group
+            .sample_size(10)
+            .throughput(Throughput::Elements(messages));
+        group.bench_function("records", |b| b.iter(|| count_records(&path)));
+        group.bench_function("decoded", |b| b.iter(|| count_messages(&path)));
+        group.finish();
+    }
 }
 
 criterion_group!(benches, bench);

@@ -8,6 +8,9 @@ mod it_log;
 #[path = "it_mcap.rs"]
 mod it_mcap;
 
+#[path = "it_ros2.rs"]
+mod it_ros2;
+
 #[path = "it_world.rs"]
 mod it_world;
 

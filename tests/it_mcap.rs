@@ -1,6 +1,6 @@
 //! MCAP input and output: the reference MCAP against its SSL log, log → MCAP → log round
 //! trips, chunk variants (zstd, lz4, uncompressed, unchunked, no summary), channel choice and
-//! `--topic`, unsupported (ROS 2) channels, and corrupt files built in memory from a small MCAP
+//! `--topic`, unsupported (unmapped ROS 2) channels, and corrupt files built in memory from a small MCAP
 //! that our own writer made.
 
 use std::collections::BTreeMap;
@@ -291,8 +291,8 @@ fn tracker_sources_get_their_own_topics() {
     );
 }
 
-/// An MCAP written with the `mcap` crate directly: two referee channels, a ROS 2 channel and a
-/// protobuf channel whose schema data is garbage.
+/// An MCAP written with the `mcap` crate directly: two referee channels, a ROS 2 channel of a
+/// type without a mapping to SSL messages, and a protobuf channel whose schema data is garbage.
 fn hand_made_mcap(referee_schema: &[u8]) -> Vec<u8> {
     let pool = prost_reflect::DescriptorPool::decode(ssl_skills::proto::DESCRIPTOR_SET).unwrap();
     let referee = prost::Message::encode_to_vec(&ssl_skills::proto::Referee {
@@ -308,7 +308,7 @@ fn hand_made_mcap(referee_schema: &[u8]) -> Vec<u8> {
         .add_schema("Referee", "protobuf", &good)
         .unwrap_or(bad_schema);
     let ros = writer
-        .add_schema("ssl_league_msgs/msg/Referee", "ros2msg", b"uint8 stage\n")
+        .add_schema("nav_msgs/msg/Odometry", "ros2msg", b"uint8 stage\n")
         .unwrap();
     let none = BTreeMap::new();
     let main = writer
@@ -318,7 +318,7 @@ fn hand_made_mcap(referee_schema: &[u8]) -> Vec<u8> {
         .add_channel(good_schema, "/referee2", "protobuf", &none)
         .unwrap();
     let ros = writer
-        .add_channel(ros, "/referee_messages", "cdr", &none)
+        .add_channel(ros, "/odom", "cdr", &none)
         .unwrap();
     let mut write = |channel_id, t: u64, data: &[u8]| {
         let header = mcap::records::MessageHeader {
@@ -376,8 +376,8 @@ fn busiest_channel_is_read_and_topic_chooses_another() {
             .iter()
             .any(|w| w.kind == WarningKind::Unsupported
                 && w.message
-                    .contains("/referee_messages: 3 messages skipped: ROS 2 messages")
-                && w.message.contains("not supported yet")),
+                    .contains("/odom: 3 messages skipped: ROS 2 type nav_msgs/msg/Odometry")
+                && w.message.contains("has no mapping to SSL messages")),
         "{texts:?}"
     );
     assert!(!diagnostics.lost_data());
@@ -577,5 +577,45 @@ fn fuzz_regression_string_length_beyond_the_record_is_skipped() {
             .any(|w| w.message.contains("length fields overrun it")),
         "{:?}",
         diagnostics.warnings
+    );
+}
+
+/// Issue #12, item 7: an MCAP file cut short by another process while it is being read. The
+/// reader holds the file's bytes (it does not map the file, whose pages would fault with SIGBUS
+/// once the file shrinks), so the read that started goes on with the data it has, and opening the
+/// cut file afterwards reports a truncated recording (exit code 3), never a crash.
+#[test]
+fn an_mcap_file_truncated_while_it_is_read_never_faults() {
+    let records = short_records();
+    let bytes = write_mcap(&records, &McapWriteOptions::default());
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("cut-while-read.mcap");
+    std::fs::write(&path, &bytes).unwrap();
+    let mut stream = open(&path, OpenOptions::default()).expect("opens");
+    let first = stream.next_record().expect("a first record");
+    // Another process truncates the file in the middle of the read.
+    std::fs::OpenOptions::new()
+        .write(true)
+        .open(&path)
+        .unwrap()
+        .set_len(bytes.len() as u64 / 2)
+        .unwrap();
+    let rest: Vec<Rec> = std::iter::from_fn(|| stream.next_record())
+        .map(key)
+        .collect();
+    assert_eq!(rest.len() + 1, records.len());
+    assert_eq!(key(first), records[0]);
+    assert!(!stream.diagnostics().lost_data());
+    // Read again, the cut file is a truncated recording: a warning and exit code 3.
+    let output = run(&["info", path.to_str().unwrap()]);
+    assert_eq!(
+        code(&output),
+        3,
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    assert!(
+        String::from_utf8_lossy(&output.stderr).contains("truncated")
+            || String::from_utf8_lossy(&output.stderr).contains("ends")
     );
 }

@@ -3,8 +3,9 @@
 //! The input may be any format `open` reads (detected by its magic bytes). `.mcap` output gets
 //! protobuf channels, zstd chunks, a summary and a `source` metadata record (see
 //! [`crate::input::mcap_writer`]); `.log` gets an index at the end, `.log.gz` none (as the
-//! league's tools write them). Every record is copied with its type, receive time and bytes; an
-//! input index is never copied (a new one is written for `.log`).
+//! league's tools write them). Every record is copied with its type, receive time and bytes (the
+//! messages of a ROS 2 recording as the protobuf packets they are converted to); an input index
+//! is never copied (a new one is written for `.log`).
 
 use std::fs::File;
 use std::io::{BufWriter, Write as _};
@@ -20,7 +21,7 @@ use crate::input::{LogWriter, WriteOptions, open};
 
 #[derive(Debug, Args)]
 pub(super) struct ConvertArgs {
-    /// The input: an SSL log or an MCAP recording (`-` reads standard input).
+    /// The input: an SSL log or an MCAP recording, protobuf or ROS 2 (`-` reads standard input).
     #[arg(value_name = "IN")]
     input: PathBuf,
     /// The output: `.mcap`, `.log` (indexed) or `.log.gz`.

@@ -8,11 +8,12 @@
 //! `Referee` (3) and `TrackerWrapperPacket` (5), plus the schema-less raw channels our writer
 //! emits for the other types (channel metadata `ssl_log_type`). Every message becomes a
 //! [`RawRecord`] with `log_time` as its receive time, so the rest of the pipeline cannot tell an
-//! MCAP from an SSL log. Channels of other schemas or encodings (ROS 2 CDR among them) are listed
-//! and skipped with a count.
+//! MCAP from an SSL log. ROS 2 channels (CDR messages, `ros2msg`/`ros2idl` schemas) of the types
+//! [`super::ros2`] maps are converted to SSL records; channels of other schemas or encodings are
+//! listed and skipped with a count.
 //!
 //! Reading is robust by construction: the top-level framing is parsed here on the whole file
-//! (memory-mapped, or in memory for standard input and fuzzing), so a length is only ever
+//! (read into memory once, never memory-mapped), so a length is only ever
 //! compared with the bytes that exist; each chunk is decoded by its own `mcap` sans-io reader,
 //! fed exactly that chunk's bytes, with a record-length limit derived from the chunk's size, and
 //! a complete chunk's CRC is checked before any of its messages is used. A corrupt chunk is a
@@ -27,6 +28,7 @@ use prost_reflect::DescriptorPool;
 use super::log_format::type_id;
 use super::log_reader::RawRecord;
 use super::mcap_scan::{self, ChannelDecl, Problem, Scanner, SchemaDecl};
+use super::ros2::{RosChannel, RosType, SchemaEncoding};
 use super::source::{OpenOptions, RecordStream};
 use super::summary::ChannelSummary;
 use crate::error::{Diagnostics, LogError, WarningKind};
@@ -36,36 +38,20 @@ pub const MAGIC: &[u8; 8] = b"\x89MCAP0\r\n";
 /// Channel metadata key that names the SSL log type of a raw (schema-less) channel.
 pub const SSL_LOG_TYPE_KEY: &str = "ssl_log_type";
 
-/// The bytes of an MCAP file: memory-mapped when it is a seekable file, owned otherwise.
-pub enum McapBytes {
-    Mapped(memmap2::Mmap),
-    Owned(Vec<u8>),
-}
-
-impl std::ops::Deref for McapBytes {
-    type Target = [u8];
-
-    fn deref(&self) -> &[u8] {
-        match self {
-            McapBytes::Mapped(map) => map,
-            McapBytes::Owned(bytes) => bytes,
-        }
-    }
-}
-
-/// Maps a file read-only.
+/// Reads a whole MCAP file into memory.
 ///
-/// A memory map avoids copying every chunk through a read buffer and lets the summary be read
-/// from the end without seeking; the `sans_io` streaming reader would work too, but a map costs
-/// nothing for the common case of a file on disk.
-#[allow(unsafe_code)]
-pub fn map_file(file: &std::fs::File) -> std::io::Result<memmap2::Mmap> {
-    // SAFETY: the file is opened read-only and the map is only ever read. The documented risk of
-    // `Mmap::map` is another process truncating or rewriting the file while it is mapped, which
-    // can fault or change bytes under us; recordings are not edited in place while being read,
-    // and every length read from the map is bounds-checked, so changed bytes only make a corrupt
-    // file, never an out-of-bounds access.
-    unsafe { memmap2::Mmap::map(file) }
+/// MCAP needs random access (the summary sits at the end), and a memory map would be the cheap
+/// way to get it, but a map of a file that another process truncates or rewrites while it is
+/// read faults (SIGBUS) instead of failing, and mapping is `unsafe`. Reading the file once costs
+/// one copy at disk speed; a file cut short meanwhile is then simply a truncated MCAP (a warning
+/// and exit code 3), a rewritten one a corrupt one (CRC warnings).
+pub fn read_file(file: &mut std::fs::File, size_hint: u64) -> std::io::Result<Vec<u8>> {
+    use std::io::Read as _;
+    // The size comes from the file system, not from the file's content; a file that grows
+    // while it is read is read to its end all the same.
+    let mut data = Vec::with_capacity(usize::try_from(size_hint).unwrap_or(0));
+    file.read_to_end(&mut data)?;
+    Ok(data)
 }
 
 /// The SSL log type of a protobuf schema name.
@@ -84,35 +70,69 @@ pub fn records_from_bytes(bytes: &[u8]) -> Result<RecordStream, LogError> {
     super::source::open_mcap(
         "<memory>".to_owned(),
         None,
-        McapBytes::Owned(bytes.to_vec()),
+        bytes.to_vec(),
         OpenOptions::default(),
         Diagnostics::default(),
     )
 }
 
 /// What is done with a channel's messages.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug)]
 enum Use {
     /// Delivered as records of this SSL log type.
     Ssl(i32),
+    /// ROS 2 messages converted to SSL records of [`RosType::ssl_type`].
+    Ros(Arc<RosChannel>),
+    /// A channel that should be read but cannot: its messages are lost (counted as skipped).
+    Undecodable(String),
     /// An SSL channel not chosen (another channel of its schema is read).
     NotChosen,
     /// A channel this build cannot read, with the reason.
     Unsupported(String),
 }
 
+/// Where a channel's messages go.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+enum Route {
+    /// Payloads that are SSL messages of this type already.
+    Ssl(i32),
+    /// ROS 2 messages of a type that maps onto SSL messages.
+    Ros(RosType),
+}
+
+impl Route {
+    fn type_id(self) -> i32 {
+        match self {
+            Route::Ssl(id) => id,
+            Route::Ros(kind) => kind.ssl_type(),
+        }
+    }
+}
+
 /// How a channel maps onto SSL types, ignoring the choice among channels.
-fn classify(channel: &ChannelDecl, schema: Option<&SchemaDecl>) -> Result<i32, String> {
+fn classify(channel: &ChannelDecl, schema: Option<&SchemaDecl>) -> Result<Route, String> {
     if let Some(schema) = schema {
         if channel.message_encoding == "protobuf" && schema.encoding == "protobuf" {
             return type_for_schema(&schema.name)
+                .map(Route::Ssl)
                 .ok_or_else(|| format!("protobuf schema {} is not an SSL message", schema.name));
         }
         if channel.message_encoding == "cdr" || schema.encoding.starts_with("ros2") {
-            return Err(format!(
-                "ROS 2 messages ({} schema {}, {} encoding) are not supported yet; see docs/mcap.md",
-                schema.encoding, schema.name, channel.message_encoding
-            ));
+            let known = RosType::from_schema_name(&schema.name);
+            let encoding = SchemaEncoding::from_mcap(&schema.encoding);
+            return match (known, encoding, channel.message_encoding.as_str()) {
+                (Some(kind), Some(_), "cdr") => Ok(Route::Ros(kind)),
+                (Some(_), _, _) => Err(format!(
+                    "ROS 2 type {} with {} schema and {} message encoding: only ros2msg or \
+                     ros2idl schemas with cdr messages are read",
+                    schema.name, schema.encoding, channel.message_encoding
+                )),
+                (None, _, _) => Err(format!(
+                    "ROS 2 type {} has no mapping to SSL messages (see docs/mcap.md, \
+                     \"ROS 2 recordings\")",
+                    schema.name
+                )),
+            };
         }
         return Err(format!(
             "message encoding {:?} with {} schema {} is not supported",
@@ -122,6 +142,7 @@ fn classify(channel: &ChannelDecl, schema: Option<&SchemaDecl>) -> Result<i32, S
     if let Some(id) = channel.metadata.get(SSL_LOG_TYPE_KEY) {
         return id
             .parse::<i32>()
+            .map(Route::Ssl)
             .map_err(|_| format!("channel metadata {SSL_LOG_TYPE_KEY}={id:?} is not a type id"));
     }
     Err(format!(
@@ -144,12 +165,14 @@ fn choose(
 ) -> (HashMap<u16, Use>, Vec<(WarningKind, String)>) {
     let mut uses = HashMap::new();
     let mut warnings = Vec::new();
-    let mut by_type: BTreeMap<(bool, i32), Vec<u16>> = BTreeMap::new();
+    // Channels compete per SSL type and origin: CON-SAI's detection and geometry topics both
+    // carry vision packets, and both are read.
+    let mut by_type: BTreeMap<(bool, i32, Route), Vec<u16>> = BTreeMap::new();
     for (&id, channel) in channels {
         let schema = schemas.get(&channel.schema_id);
         match classify(channel, schema) {
-            Ok(type_id) => by_type
-                .entry((schema.is_none(), type_id))
+            Ok(route) => by_type
+                .entry((schema.is_none(), route.type_id(), route))
                 .or_default()
                 .push(id),
             Err(reason) => {
@@ -157,7 +180,7 @@ fn choose(
             }
         }
     }
-    for ((raw, type_id), ids) in by_type {
+    for ((raw, type_id, route), ids) in by_type {
         let named: Vec<u16> = ids
             .iter()
             .copied()
@@ -196,15 +219,12 @@ fn choose(
             vec![best]
         };
         for id in ids {
-            let chosen = chosen.contains(&id);
-            uses.insert(
-                id,
-                if chosen {
-                    Use::Ssl(type_id)
-                } else {
-                    Use::NotChosen
-                },
-            );
+            let found = if chosen.contains(&id) {
+                route_use(route, schemas.get(&channels[&id].schema_id))
+            } else {
+                Use::NotChosen
+            };
+            uses.insert(id, found);
         }
     }
     let known: BTreeSet<&str> = channels.values().map(|c| c.topic.as_str()).collect();
@@ -220,6 +240,22 @@ fn choose(
         }
     }
     (uses, warnings)
+}
+
+/// The use of a chosen channel: ROS 2 channels get their schema's decoder.
+fn route_use(route: Route, schema: Option<&SchemaDecl>) -> Use {
+    match (route, schema) {
+        (Route::Ssl(type_id), _) => Use::Ssl(type_id),
+        (Route::Ros(kind), Some(schema)) => {
+            let encoding =
+                SchemaEncoding::from_mcap(&schema.encoding).unwrap_or(SchemaEncoding::Msg);
+            match RosChannel::new(kind, &schema.name, encoding, &schema.data) {
+                Ok(channel) => Use::Ros(Arc::new(channel)),
+                Err(reason) => Use::Undecodable(reason),
+            }
+        }
+        (Route::Ros(_), None) => Use::Undecodable("the channel has no schema".to_owned()),
+    }
 }
 
 /// Facts about an MCAP file known once it is opened.
@@ -247,7 +283,7 @@ impl McapRecords {
     /// Opens MCAP data: reads the summary (or scans the file once when it has none, to learn
     /// every channel and its message count) and chooses the channels to read.
     pub fn open(
-        data: McapBytes,
+        data: Vec<u8>,
         options: &OpenOptions,
         diagnostics: &mut Diagnostics,
     ) -> Result<(Self, McapFacts), LogError> {
@@ -365,14 +401,19 @@ impl McapRecords {
         let schema = self.scanner.schemas.get(&channel.schema_id);
         let decided = match classify(channel, schema) {
             Err(reason) => Use::Unsupported(reason),
-            Ok(type_id) => {
-                let same_type_taken = self.uses.iter().any(|(id, u)| {
-                    *u == Use::Ssl(type_id) && self.scanner.channels.contains_key(id)
+            Ok(route) => {
+                let same_route_taken = self.uses.iter().any(|(id, u)| {
+                    let taken = match u {
+                        Use::Ssl(type_id) => Some(Route::Ssl(*type_id)),
+                        Use::Ros(channel) => Some(Route::Ros(channel.kind())),
+                        _ => None,
+                    };
+                    taken == Some(route) && self.scanner.channels.contains_key(id)
                 });
                 let named = self.topics.contains(&channel.topic);
-                let take_all = schema.is_none() || type_id == type_id::TRACKER;
-                if named || take_all || !same_type_taken {
-                    Use::Ssl(type_id)
+                let take_all = schema.is_none() || route.type_id() == type_id::TRACKER;
+                if named || take_all || !same_route_taken {
+                    route_use(route, schema)
                 } else {
                     diagnostics.warn(
                         WarningKind::Assumption,
@@ -429,7 +470,7 @@ impl McapRecords {
                 return None;
             }
             let uses = &self.uses;
-            let want = |id: u16| matches!(uses.get(&id), Some(Use::Ssl(_)) | None);
+            let want = |id: u16| matches!(uses.get(&id), Some(Use::Ssl(_) | Use::Ros(_)) | None);
             let Some(item) = self.scanner.next(&want) else {
                 self.finish(diagnostics);
                 return None;
@@ -446,17 +487,33 @@ impl McapRecords {
                         continue;
                     };
                     *self.counts.entry(message.channel_id).or_insert(0) += 1;
-                    let Use::Ssl(type_id) = found else {
-                        continue;
+                    let (type_id, payload) = match found {
+                        Use::Ssl(type_id) => {
+                            if self
+                                .scanner
+                                .channels
+                                .get(&message.channel_id)
+                                .is_some_and(|c| c.schema_id != 0)
+                            {
+                                self.check_schema(message.channel_id, diagnostics);
+                            }
+                            (type_id, payload)
+                        }
+                        Use::Ros(channel) => match channel.convert(&payload) {
+                            Ok(converted) => (channel.kind().ssl_type(), converted),
+                            Err(reason) => {
+                                diagnostics.skipped_messages += 1;
+                                let topic = &self.scanner.channels[&message.channel_id].topic;
+                                diagnostics.warn(
+                                    WarningKind::UndecodablePayload,
+                                    Some(message.position),
+                                    format!("channel {topic}: ROS 2 message skipped: {reason}"),
+                                );
+                                continue;
+                            }
+                        },
+                        _ => continue,
                     };
-                    if self
-                        .scanner
-                        .channels
-                        .get(&message.channel_id)
-                        .is_some_and(|c| c.schema_id != 0)
-                    {
-                        self.check_schema(message.channel_id, diagnostics);
-                    }
                     return Some(RawRecord {
                         position: message.position,
                         receive_ns: i64::try_from(message.log_time).unwrap_or(i64::MAX),
@@ -496,16 +553,28 @@ impl McapRecords {
         }
         self.finished = true;
         for (id, channel) in &self.scanner.channels {
-            if let Some(Use::Unsupported(reason)) = self.uses.get(id) {
-                let count = self.counts.get(id).copied().unwrap_or(0);
-                diagnostics.warn(
+            let count = self.counts.get(id).copied().unwrap_or(0);
+            match self.uses.get(id) {
+                Some(Use::Unsupported(reason)) => diagnostics.warn(
                     WarningKind::Unsupported,
                     None,
                     format!(
                         "channel {}: {count} messages skipped: {reason}",
                         channel.topic
                     ),
-                );
+                ),
+                Some(Use::Undecodable(reason)) => {
+                    diagnostics.skipped_messages += count;
+                    diagnostics.warn(
+                        WarningKind::UndecodablePayload,
+                        None,
+                        format!(
+                            "channel {}: {count} messages skipped: {reason}",
+                            channel.topic
+                        ),
+                    );
+                }
+                _ => {}
             }
         }
         if self.orphans > 0 {
@@ -534,7 +603,7 @@ impl McapRecords {
                     schema_encoding: schema.map(|s| s.encoding.clone()).unwrap_or_default(),
                     encoding: channel.message_encoding.clone(),
                     messages: self.counts.get(id).copied().unwrap_or(0),
-                    used: matches!(self.uses.get(id), Some(Use::Ssl(_))),
+                    used: matches!(self.uses.get(id), Some(Use::Ssl(_) | Use::Ros(_))),
                 }
             })
             .collect()

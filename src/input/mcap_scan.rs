@@ -14,7 +14,7 @@ use std::sync::Arc;
 use mcap::records::{Record, op};
 use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
 
-use super::mcap_reader::{MAGIC, McapBytes};
+use super::mcap_reader::MAGIC;
 use crate::error::{LogError, Position};
 
 /// Opcode (1 byte) + length (8 bytes) in front of every record.
@@ -200,7 +200,7 @@ struct ChunkCursor {
 
 /// Walks the records of an MCAP file in file order and yields its messages.
 pub(super) struct Scanner {
-    data: Arc<McapBytes>,
+    data: Arc<Vec<u8>>,
     pub(super) offset: usize,
     chunk: Option<ChunkCursor>,
     pub(super) schemas: HashMap<u16, SchemaDecl>,
@@ -225,7 +225,7 @@ fn record_problem(opcode: u8, error: &mcap::McapError) -> String {
 }
 
 impl Scanner {
-    pub(super) fn new(data: Arc<McapBytes>) -> Self {
+    pub(super) fn new(data: Arc<Vec<u8>>) -> Self {
         Scanner {
             data,
             offset: 0,

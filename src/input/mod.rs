@@ -12,6 +12,7 @@ mod mcap_scan;
 pub mod mcap_writer;
 pub mod message;
 pub mod read_ahead;
+pub mod ros2;
 pub mod source;
 pub mod summary;
 

@@ -17,7 +17,7 @@ use flate2::bufread::MultiGzDecoder;
 use super::log_format::{RECORD_HEADER_LEN, RecordHeader, type_id};
 use super::log_index::{IndexCheck, IndexStatus, LogIndex, read_index};
 use super::log_reader::{LogReader, RawRecord, RecordHeaderAt};
-use super::mcap_reader::{self, McapBytes, McapRecords};
+use super::mcap_reader::{self, McapRecords};
 use super::message::{LogMessage, decode_payload};
 use super::read_ahead::ReadAhead;
 use super::summary::ChannelSummary;
@@ -173,14 +173,8 @@ pub fn open(path: &Path, options: OpenOptions) -> Result<RecordStream, LogError>
         .map_err(io_error)?;
     file.seek(SeekFrom::Start(0)).map_err(io_error)?;
     if magic == MCAP_PREFIX {
-        let map = mcap_reader::map_file(&file).map_err(io_error)?;
-        return open_mcap(
-            label,
-            Some(file_bytes),
-            McapBytes::Mapped(map),
-            options,
-            diagnostics,
-        );
+        let data = mcap_reader::read_file(&mut file, file_bytes).map_err(io_error)?;
+        return open_mcap(label, Some(file_bytes), data, options, diagnostics);
     }
     warn_topics_ignored(&options, &mut diagnostics);
     if magic.starts_with(&GZIP_MAGIC) {
@@ -241,11 +235,11 @@ fn warn_topics_ignored(options: &OpenOptions, diagnostics: &mut Diagnostics) {
     }
 }
 
-/// Opens MCAP data that is already mapped or in memory.
+/// Opens MCAP data held in memory.
 pub(crate) fn open_mcap(
     path: String,
     file_bytes: Option<u64>,
-    data: McapBytes,
+    data: Vec<u8>,
     options: OpenOptions,
     mut diagnostics: Diagnostics,
 ) -> Result<RecordStream, LogError> {
@@ -285,13 +279,7 @@ fn from_buffered<R: BufRead + Send + 'static>(
         // MCAP needs random access (the summary is at the end): standard input is read whole.
         let mut data = Vec::new();
         input.read_to_end(&mut data).map_err(io_error)?;
-        return open_mcap(
-            path,
-            file_bytes,
-            McapBytes::Owned(data),
-            options,
-            diagnostics,
-        );
+        return open_mcap(path, file_bytes, data, options, diagnostics);
     }
     warn_topics_ignored(&options, &mut diagnostics);
     let gzip = head.starts_with(&GZIP_MAGIC);
