@@ -317,9 +317,7 @@ fn hand_made_mcap(referee_schema: &[u8]) -> Vec<u8> {
     let second = writer
         .add_channel(good_schema, "/referee2", "protobuf", &none)
         .unwrap();
-    let ros = writer
-        .add_channel(ros, "/odom", "cdr", &none)
-        .unwrap();
+    let ros = writer.add_channel(ros, "/odom", "cdr", &none).unwrap();
     let mut write = |channel_id, t: u64, data: &[u8]| {
         let header = mcap::records::MessageHeader {
             channel_id,

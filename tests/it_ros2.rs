@@ -135,6 +135,26 @@ fn angle_within(a: f32, b: f32, what: &str) {
     assert!(d.abs() <= tolerance, "{what}: {a} vs {b}");
 }
 
+fn bits(x: Option<f32>) -> Option<u32> {
+    x.map(f32::to_bits)
+}
+
+/// Messages as (receive time, protobuf bytes): compares NaNs by their bits.
+fn encoded(messages: &[(i64, Message)]) -> Vec<(i64, Vec<u8>)> {
+    use prost::Message as _;
+    messages
+        .iter()
+        .map(|(t, m)| {
+            let bytes = match m {
+                Message::Vision2014(p) => p.encode_to_vec(),
+                Message::Referee(p) => p.encode_to_vec(),
+                other => panic!("unexpected {other:?}"),
+            };
+            (*t, bytes)
+        })
+        .collect()
+}
+
 fn same_robots(ros: &[SslDetectionRobot], log: &[SslDetectionRobot], what: &str) {
     assert_eq!(ros.len(), log.len(), "{what}: robot count");
     for (r, l) in ros.iter().zip(log) {
@@ -142,7 +162,8 @@ fn same_robots(ros: &[SslDetectionRobot], log: &[SslDetectionRobot], what: &str)
         within(r.x(), l.x(), what);
         within(r.y(), l.y(), what);
         angle_within(r.orientation(), l.orientation(), what);
-        assert_eq!(r.confidence, l.confidence, "{what}");
+        // Bit-equal: confidences may be NaN.
+        assert_eq!(bits(r.confidence), bits(l.confidence), "{what}");
         assert_eq!(r.pixel_x, l.pixel_x, "{what}");
         assert_eq!(r.height(), l.height(), "{what}");
     }
@@ -157,7 +178,7 @@ fn same_detection(ros: &SslDetectionFrame, log: &SslDetectionFrame, what: &str) 
     for (r, l) in ros.balls.iter().zip(&log.balls) {
         within(r.x(), l.x(), what);
         within(r.y(), l.y(), what);
-        assert_eq!(r.confidence, l.confidence, "{what}");
+        assert_eq!(bits(r.confidence), bits(l.confidence), "{what}");
     }
     same_robots(&ros.robots_yellow, &log.robots_yellow, what);
     same_robots(&ros.robots_blue, &log.robots_blue, what);
@@ -224,7 +245,10 @@ fn ateam_messages_equal_the_source_log() {
                 };
                 assert_eq!(r.yellow, carried(&l.yellow), "{what}: yellow team info");
                 assert_eq!(r.blue, carried(&l.blue), "{what}: blue team info");
-                assert_eq!(r.current_action_time_remaining, l.current_action_time_remaining);
+                assert_eq!(
+                    r.current_action_time_remaining,
+                    l.current_action_time_remaining
+                );
                 assert_eq!(r.next_command, l.next_command, "{what}");
                 assert_eq!(
                     r.blue_team_on_positive_half, l.blue_team_on_positive_half,
@@ -288,7 +312,15 @@ fn consai_messages_equal_the_source_log() {
                     }),
                     source: None,
                 };
-                assert_eq!(**r, expected, "{what}");
+                // The bridge's GeometryData leaves `models` empty.
+                let expected = SslWrapperPacket {
+                    geometry: expected
+                        .geometry
+                        .map(|g| ssl_skills::proto::SslGeometryData { models: None, ..g }),
+                    ..expected
+                };
+                use prost::Message as _;
+                assert_eq!(r.encode_to_vec(), expected.encode_to_vec(), "{what}: {r:?}");
             }
             (Message::Referee(r), Message::Referee(l)) => {
                 assert_eq!(r.stage, l.stage, "{what}");
@@ -398,7 +430,20 @@ fn events_find_the_same_kicks_as_on_the_source_log() {
         let (path, window) = source_window(name);
         let log = kicks(&path, window);
         assert!(!log.is_empty(), "{name}: the source window has kicks");
-        assert_eq!(ros, log, "{name}");
+        assert_eq!(ros.len(), log.len(), "{name}");
+        // Kick times are extrapolated back from the filtered ball: positions within 1 µm (see
+        // the frames test) at kick speeds of at least 1 m/s move them by at most 1 µs; allow
+        // 10 µs. CON-SAI's values are raw copies: exact.
+        let tolerance_ns = if name == CONSAI { 0 } else { 10_000 };
+        for (r, l) in ros.iter().zip(&log) {
+            assert_eq!(r.1, l.1, "{name}: kicker");
+            assert!(
+                (r.0 - l.0).abs() <= tolerance_ns,
+                "{name}: {} vs {} ns",
+                r.0,
+                l.0
+            );
+        }
     }
 }
 
@@ -446,7 +491,7 @@ fn every_subcommand_reads_a_ros2_recording() {
         );
         let (again, skipped) = messages(&out, TimeWindow::default());
         assert_eq!(skipped, 0);
-        assert_eq!(again, expected, "{}", out.display());
+        assert_eq!(encoded(&again), encoded(&expected), "{}", out.display());
     }
 }
 
@@ -718,7 +763,7 @@ fn ros2idl_schemas_decode_like_ros2msg_ones() {
             .any(|c| c.schema_encoding == "ros2idl" && c.used)
     );
     let (with_msg, _) = messages(&ros2(CONSAI), TimeWindow::default());
-    assert_eq!(with_idl, with_msg);
+    assert_eq!(encoded(&with_idl), encoded(&with_msg));
 }
 
 /// A big-endian body (encapsulation `00 00`) of the same CON-SAI detection decodes to the same
@@ -734,7 +779,7 @@ fn a_big_endian_recording_reads_the_same() {
     let (big, diagnostics, _) = read_bytes(&bytes);
     assert_eq!(diagnostics.skipped_messages, 0);
     let (little, _) = messages(&ros2(CONSAI), TimeWindow::default());
-    assert_eq!(big, little);
+    assert_eq!(encoded(&big), encoded(&little));
 }
 
 /// Swaps a little-endian `robocup_ssl_msgs/DetectionFrame` body to big endian. Every field of

@@ -171,9 +171,9 @@ fn wrap(msg: Msg<'_>, field: &str, message: &str) -> Vec<u8> {
 
 #[cfg(test)]
 mod tests {
-    use prost::Message as _;
     use proptest::collection::vec;
     use proptest::prelude::*;
+    use prost::Message as _;
 
     use super::*;
 
