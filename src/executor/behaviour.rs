@@ -1,0 +1,212 @@
+//! The team layer, just big enough for the paper's experiments (§4.2): the receiver ρ₂
+//! *getting open* (moving within a bounded area to the spot where E of a pass to it is
+//! highest), and the two opponents, *Drive to ball* (go for the ball and take it on the
+//! dribbler) and *Clear ball* (get to the side of the ball and kick it toward the nearest
+//! touch line). Each is one stateless call per robot per tick; the attacker ρ runs the SDA
+//! through [`super::Executor`].
+
+use nalgebra::Vector2;
+
+use super::command::RobotCommand;
+use super::motion::{command, toward_pose};
+use super::params::ExecutorParams;
+use super::skills::align::around_ball;
+use super::skills::kick::Aim;
+use super::skills::{angle_of, take_ball};
+use crate::labels::evaluation::evaluate_pass;
+use crate::world::{Frame, RobotKey};
+
+/// A rectangle on the field (m).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Area {
+    pub min: Vector2<f64>,
+    pub max: Vector2<f64>,
+}
+
+impl Area {
+    pub fn contains(&self, p: Vector2<f64>) -> bool {
+        p.x >= self.min.x && p.x <= self.max.x && p.y >= self.min.y && p.y <= self.max.y
+    }
+
+    fn clamp(&self, p: Vector2<f64>) -> Vector2<f64> {
+        Vector2::new(
+            p.x.clamp(self.min.x, self.max.x),
+            p.y.clamp(self.min.y, self.max.y),
+        )
+    }
+}
+
+/// *Drive to ball*: head for the ball and take it on the dribbler.
+pub fn drive_to_ball(frame: &Frame, robot: RobotKey, params: &ExecutorParams) -> RobotCommand {
+    let (Some(me), Some(ball)) = (frame.robot(robot), frame.ball) else {
+        return RobotCommand::stop(robot);
+    };
+    RobotCommand {
+        motion: take_ball(me, ball.pos, params, params.control.period_s),
+        dribbler_speed_rpm: params.robot.dribbler_rpm,
+        ..RobotCommand::stop(robot)
+    }
+}
+
+/// *Clear ball*: circle to the side of the ball (without touching it) and kick it as hard as
+/// allowed toward the touch line nearest to it, out of bounds.
+pub fn clear_ball(frame: &Frame, robot: RobotKey, params: &ExecutorParams) -> RobotCommand {
+    let (Some(me), Some(ball)) = (frame.robot(robot), frame.ball) else {
+        return RobotCommand::stop(robot);
+    };
+    let aim = Aim {
+        direction: Vector2::new(0.0, if ball.pos.y >= 0.0 { 1.0 } else { -1.0 }),
+        speed_mps: params.kick.max_speed_mps,
+    };
+    let (motion, kick_speed_mps) = around_ball(me, ball.pos, aim, params, params.control.period_s);
+    RobotCommand {
+        motion,
+        kick_speed_mps,
+        ..RobotCommand::stop(robot)
+    }
+}
+
+/// The spot in `area` where a pass from `passer` to `robot` is evaluated best: the highest
+/// E(p_t) on a grid over the area, unless it beats the robot's own spot (clamped into the
+/// area) by less than the hysteresis.
+pub fn open_spot(
+    frame: &Frame,
+    robot: RobotKey,
+    passer: RobotKey,
+    area: Area,
+    params: &ExecutorParams,
+) -> Option<Vector2<f64>> {
+    let me = frame.robot(robot)?;
+    let config = &params.labels;
+    let here = area.clamp(me.pos);
+    let e_here = evaluate_pass(frame, passer, here, config);
+    let n = params.team.open_samples_per_axis.max(2);
+    let span = area.max - area.min;
+    let mut best = (here, e_here + params.team.open_hysteresis);
+    for i in 0..n {
+        for j in 0..n {
+            let spot = area.min
+                + Vector2::new(
+                    span.x * i as f64 / (n - 1) as f64,
+                    span.y * j as f64 / (n - 1) as f64,
+                );
+            let e = evaluate_pass(frame, passer, spot, config);
+            if e > best.1 {
+                best = (spot, e);
+            }
+        }
+    }
+    Some(best.0)
+}
+
+/// *Get open*: drive to [`open_spot`], facing the ball to receive it.
+pub fn get_open(
+    frame: &Frame,
+    robot: RobotKey,
+    passer: RobotKey,
+    area: Area,
+    params: &ExecutorParams,
+) -> RobotCommand {
+    let (Some(me), Some(spot)) = (
+        frame.robot(robot),
+        open_spot(frame, robot, passer, area, params),
+    ) else {
+        return RobotCommand::stop(robot);
+    };
+    let face = frame
+        .ball
+        .map_or(me.theta_rad, |b| angle_of(b.pos - me.pos));
+    let limits = params.robot.limits();
+    let wanted = toward_pose(me, spot, face, &limits);
+    RobotCommand {
+        motion: command(me, wanted, &limits, params.control.period_s),
+        ..RobotCommand::stop(robot)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::executor::motion::field_velocity;
+    use crate::executor::testkit::{ME, frame, opponent, robot, v};
+    use crate::world::Team;
+
+    const PASSER: RobotKey = RobotKey {
+        team: Team::Yellow,
+        id: 2,
+    };
+
+    #[test]
+    fn drive_to_ball_heads_for_it_with_the_dribbler_on() {
+        let f = frame(v(0.0, 0.0), vec![robot(ME, -1.0, 0.0, 0.0)]);
+        let cmd = drive_to_ball(&f, ME, &ExecutorParams::default());
+        let vel = field_velocity(0.0, &cmd.motion).linear;
+        assert!(vel.x > 0.0 && vel.y.abs() < 1e-12, "{vel:?}");
+        assert!(cmd.dribbler_speed_rpm > 0.0 && cmd.kick_speed_mps == 0.0);
+    }
+
+    #[test]
+    fn clear_ball_kicks_toward_the_nearest_touch_line() {
+        let params = ExecutorParams::default();
+        // Ball in the +y half, the robot on its −y side facing +y: kick, as hard as allowed.
+        let behind = frame(
+            v(0.0, 0.5),
+            vec![robot(ME, 0.0, 0.5 - 0.1165, std::f64::consts::FRAC_PI_2)],
+        );
+        let cmd = clear_ball(&behind, ME, &params);
+        assert_eq!(cmd.kick_speed_mps, params.kick.max_speed_mps);
+        // From the +y side it goes around first, kicker disarmed.
+        let front = frame(v(0.0, 0.5), vec![robot(ME, 0.0, 0.8, -1.5)]);
+        assert_eq!(clear_ball(&front, ME, &params).kick_speed_mps, 0.0);
+        // In the −y half the kick goes toward −y: from the +y side of the ball.
+        let mirrored = frame(
+            v(0.0, -0.5),
+            vec![robot(ME, 0.0, -0.5 + 0.1165, -std::f64::consts::FRAC_PI_2)],
+        );
+        assert_eq!(
+            clear_ball(&mirrored, ME, &params).kick_speed_mps,
+            params.kick.max_speed_mps
+        );
+    }
+
+    #[test]
+    fn get_open_moves_out_of_the_shadow_of_a_marker() {
+        let params = ExecutorParams::default();
+        let area = Area {
+            min: v(2.5, -0.5),
+            max: v(3.5, 0.5),
+        };
+        let marked = frame(
+            v(0.11, 0.0),
+            vec![
+                robot(PASSER, 0.0, 0.0, 0.0),
+                robot(ME, 3.0, 0.0, std::f64::consts::PI),
+                opponent(5, 1.5, 0.0),
+            ],
+        );
+        let spot = open_spot(&marked, ME, PASSER, area, &params).unwrap();
+        let e = |p| evaluate_pass(&marked, PASSER, p, &params.labels);
+        assert!(area.contains(spot));
+        assert!(
+            e(spot) > e(v(3.0, 0.0)) + params.team.open_hysteresis,
+            "{spot:?}"
+        );
+        assert!(spot.y.abs() > 0.2, "out of the marker's shadow: {spot:?}");
+        // The command drives there.
+        let cmd = get_open(&marked, ME, PASSER, area, &params);
+        let vel = field_velocity(std::f64::consts::PI, &cmd.motion).linear;
+        assert!(vel.dot(&(spot - v(3.0, 0.0))) > 0.0);
+        // Unmarked, the receiver's own spot is as good as any: it stays.
+        let open = frame(
+            v(0.11, 0.0),
+            vec![
+                robot(PASSER, 0.0, 0.0, 0.0),
+                robot(ME, 3.0, 0.0, std::f64::consts::PI),
+            ],
+        );
+        assert_eq!(
+            open_spot(&open, ME, PASSER, area, &params),
+            Some(v(3.0, 0.0))
+        );
+    }
+}
