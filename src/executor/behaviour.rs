@@ -25,7 +25,7 @@ pub struct Area {
 
 impl Area {
     pub fn contains(&self, p: Vector2<f64>) -> bool {
-        p.x >= self.min.x && p.x <= self.max.x && p.y >= self.min.y && p.y <= self.max.y
+        (self.min.x..=self.max.x).contains(&p.x) && (self.min.y..=self.max.y).contains(&p.y)
     }
 
     fn clamp(&self, p: Vector2<f64>) -> Vector2<f64> {
