@@ -3,7 +3,9 @@
 //!
 //! The pipeline runs one way: [`input`] (SSL logs and MCAP recordings, streamed) → world model →
 //! events → skill labels → statistics → output. The command-line front end lives in [`cli`];
-//! every other module is a library that knows nothing about files it was not handed.
+//! every other module is a library that knows nothing about files it was not handed. Beside the
+//! pipeline, [`executor`] runs skills online and [`link`] (the only module that opens sockets)
+//! connects them to external simulators and fields.
 
 pub mod cli;
 pub mod config;
@@ -12,6 +14,7 @@ pub mod events;
 pub mod executor;
 pub mod input;
 pub mod labels;
+pub mod link;
 pub mod output;
 pub mod pipeline;
 pub mod proto;

@@ -85,6 +85,12 @@ impl<W: Write> LogWriter<W> {
         Ok(())
     }
 
+    /// Flushes what is buffered (for gzip: a sync point), so a reader gets every record so far
+    /// even if the log is never finished.
+    pub fn flush(&mut self) -> io::Result<()> {
+        self.sink.flush()
+    }
+
     /// Writes the index (if asked for), flushes, and returns the inner writer.
     pub fn finish(mut self) -> io::Result<W> {
         if let Some(offsets) = self.offsets.take() {

@@ -10,6 +10,8 @@
 //! which the MCAP reader maps back, so an SSL log survives log → MCAP → log byte for byte. The
 //! index (type 6) is not copied: the log writer regenerates it. `log_time` and `publish_time`
 //! are the receive time; chunks are zstd-compressed, with a summary, statistics and indexes.
+//! Messages of our other schemas (what `live` sends to a simulator, the executor's decisions)
+//! go on topics the caller names ([`McapWriter::write_protobuf`]).
 
 use std::collections::{BTreeMap, HashMap};
 use std::io::{Seek, Write};
@@ -69,6 +71,8 @@ enum ChannelKey {
     /// A protobuf type; for the tracker, its source (name, uuid).
     Protobuf(i32, Option<(String, String)>),
     Raw(i32),
+    /// A protobuf message of our own schemas on a topic the caller names.
+    Named(String, &'static str),
 }
 
 /// A channel and the sequence number of its next message.
@@ -230,6 +234,11 @@ impl<W: Write + Seek> McapWriter<W> {
                         &metadata,
                     )?
                 }
+                ChannelKey::Named(topic, schema) => {
+                    let schema_id = self.schema_id(schema)?;
+                    self.writer
+                        .add_channel(schema_id, topic, "protobuf", &metadata)?
+                }
                 ChannelKey::Protobuf(id, source) => {
                     let kind = MessageKind::from_type_id(*id);
                     let schema = kind
@@ -267,9 +276,35 @@ impl<W: Write + Seek> McapWriter<W> {
             self.skipped_index += 1;
             return Ok(());
         }
+        let key = Self::channel_key(type_id, payload);
+        self.write_on(key, receive_ns, payload)
+    }
+
+    /// Writes a protobuf message that is not an SSL log record (a simulation-protocol message,
+    /// an executor decision) on `topic`, with `schema`, any message of [`DESCRIPTOR_SET`].
+    /// Readers of SSL data list such channels and skip them.
+    pub fn write_protobuf(
+        &mut self,
+        topic: &str,
+        schema: &'static str,
+        log_time_ns: i64,
+        payload: &[u8],
+    ) -> Result<(), McapWriteError> {
+        self.write_on(
+            ChannelKey::Named(topic.to_owned(), schema),
+            log_time_ns,
+            payload,
+        )
+    }
+
+    fn write_on(
+        &mut self,
+        key: ChannelKey,
+        receive_ns: i64,
+        payload: &[u8],
+    ) -> Result<(), McapWriteError> {
         let log_time =
             u64::try_from(receive_ns).map_err(|_| McapWriteError::NegativeTime { receive_ns })?;
-        let key = Self::channel_key(type_id, payload);
         let channel = self.channel(key)?;
         let header = mcap::records::MessageHeader {
             channel_id: channel.id,
@@ -279,6 +314,13 @@ impl<W: Write + Seek> McapWriter<W> {
         };
         channel.sequence = channel.sequence.wrapping_add(1);
         self.writer.write_to_known_channel(&header, payload)?;
+        Ok(())
+    }
+
+    /// Ends the current chunk and flushes, so a reader gets every message so far even if the
+    /// file is never finished (a recording killed mid-session).
+    pub fn flush(&mut self) -> Result<(), McapWriteError> {
+        self.writer.flush()?;
         Ok(())
     }
 
