@@ -22,3 +22,6 @@ mod it_labels;
 
 #[path = "it_link.rs"]
 mod it_link;
+
+#[path = "it_live.rs"]
+mod it_live;

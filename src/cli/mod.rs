@@ -12,7 +12,9 @@ mod events;
 mod frames;
 mod info;
 mod label;
+mod live;
 mod progress;
+mod recording;
 mod report;
 
 use std::io::{self, IsTerminal as _};
@@ -84,6 +86,11 @@ enum Command {
     Events(events::EventsArgs),
     /// Print the configuration (every threshold with its default) as TOML.
     Config(config_cmd::ConfigArgs),
+    /// Run the executor for one robot on network vision (multicast or unicast), sending its
+    /// commands to grSim, the ER-Force simulator or a base station over the SSL simulation
+    /// protocol; optionally record everything (SSL log + MCAP with the decisions). Ctrl-C stops
+    /// cleanly. See docs/simulators.md.
+    Live(live::LiveArgs),
 }
 
 /// Options that select part of an input: by time, and MCAP channels by topic.
@@ -254,6 +261,7 @@ pub fn main() -> ExitCode {
         Command::Label(args) => label::run(&context, args),
         Command::Report(args) => report::run(&context, args),
         Command::Compare(args) => compare::run(&context, args),
+        Command::Live(args) => live::run(&context, args),
     };
     match result {
         Ok(Outcome::Success) => ExitCode::SUCCESS,
