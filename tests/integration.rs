@@ -22,3 +22,9 @@ mod it_stats;
 
 #[path = "it_labels.rs"]
 mod it_labels;
+
+#[path = "it_link.rs"]
+mod it_link;
+
+#[path = "it_live.rs"]
+mod it_live;
