@@ -77,7 +77,7 @@ fn start_live(fake: &FakeSimulator, extra: &[&str]) -> (Child, mpsc::Receiver<St
             .find(key)
             .unwrap_or_else(|| panic!("{key} in {banner}"))
             + key.len()..];
-        rest.split(|c: char| c == ',' || c == ' ')
+        rest.split([',', ' '])
             .next()
             .unwrap()
             .parse()

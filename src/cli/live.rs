@@ -256,10 +256,11 @@ pub(super) fn run(context: &Context, args: &LiveArgs) -> Result<Outcome> {
         // Only our own team is linked, so sending cannot be refused.
         let _ = link.send(&[command]);
         tally.ticks += 1;
-        if let Some(skill) = status.skill {
-            if let Some(i) = Skill::ALL.iter().position(|s| *s == skill) {
-                tally.by_skill[i] += 1;
-            }
+        if let Some(i) = status
+            .skill
+            .and_then(|skill| Skill::ALL.iter().position(|s| *s == skill))
+        {
+            tally.by_skill[i] += 1;
         }
         if let Some(recording) = &mut recording {
             let decision = decision_proto(

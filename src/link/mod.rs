@@ -24,7 +24,7 @@ use std::io;
 use std::net::SocketAddr;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::mpsc::{Receiver, RecvTimeoutError, SyncSender, sync_channel};
+use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
 use std::time::Duration;
 
 pub use config::{LinkConfig, SimulatorAddress};
@@ -139,10 +139,7 @@ impl Link {
 
     /// The next datagram, waiting at most `timeout`.
     pub fn recv_timeout(&self, timeout: Duration) -> Option<Traffic> {
-        match self.inbox.recv_timeout(timeout) {
-            Ok(traffic) => Some(traffic),
-            Err(RecvTimeoutError::Timeout | RecvTimeoutError::Disconnected) => None,
-        }
+        self.inbox.recv_timeout(timeout).ok()
     }
 
     /// Decodes a received league datagram (vision, tracker, referee) into the message an SSL

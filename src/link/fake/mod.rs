@@ -274,7 +274,9 @@ fn run(sockets: &Sockets, shared: &Mutex<Shared>, stop: &AtomicBool, lifetime: D
             if let Some(to) = shared.vision_to.filter(|_| now >= next_vision) {
                 let packet = proto::SslWrapperPacket {
                     detection: Some(shared.world.detection(frame, shared.world.t_s)),
-                    geometry: (frame % GEOMETRY_EVERY == 0).then(|| shared.world.geometry_packet()),
+                    geometry: frame
+                        .is_multiple_of(GEOMETRY_EVERY)
+                        .then(|| shared.world.geometry_packet()),
                     source: None,
                 };
                 if sockets.out.send_to(&packet.encode_to_vec(), to).is_ok() {

@@ -271,10 +271,13 @@ impl FakeWorld {
                 self.ball.vel = robot.vel + heading * order.kick_speed_mps.min(p.max_kick_mps);
                 self.kicks += 1;
                 // Disarm: one kick per command, as a kicker needs recharging.
-                if let Some(r) = self.robots.iter_mut().find(|r| r.key == robot.key) {
-                    if let Some(o) = &mut r.order {
-                        o.kick_speed_mps = 0.0;
-                    }
+                if let Some(o) = self
+                    .robots
+                    .iter_mut()
+                    .find(|r| r.key == robot.key)
+                    .and_then(|r| r.order.as_mut())
+                {
+                    o.kick_speed_mps = 0.0;
                 }
             } else {
                 // Glued to the dribbler, moving with the robot (grSim's hinge joint).
