@@ -6,12 +6,12 @@
 
 use nalgebra::Vector2;
 
-use super::kick::{Aim, strike};
+use super::kick::{Aim, Approach, strike};
 use super::{Situation, angle_of, unit};
 use crate::executor::command::{Motion, RobotCommand};
 use crate::executor::motion::{command, toward_pose};
 use crate::executor::params::ExecutorParams;
-use crate::executor::status::{Failure, Progress};
+use crate::executor::status::Progress;
 use crate::world::RobotState;
 use crate::world::units::wrap_angle;
 
@@ -52,34 +52,20 @@ pub fn around_ball(
 /// A-D's state.
 #[derive(Clone, Debug)]
 pub struct Align {
-    started_s: f64,
-    ball_start: Vector2<f64>,
+    approach: Approach,
 }
 
 impl Align {
     pub fn new(s: &Situation) -> Align {
         Align {
-            started_s: s.now_s,
-            ball_start: s.ball.pos,
+            approach: Approach::new(s),
         }
     }
 
     pub fn step(&mut self, s: &Situation) -> (RobotCommand, Progress) {
-        if s.timed_out(self.started_s, s.params.align.timeout_s) {
-            return (
-                s.command(Motion::STOP, 0.0, false),
-                Progress::Failed(Failure::Timeout),
-            );
-        }
-        if (s.ball.pos - self.ball_start).norm() > s.params.kick.ball_moved_m {
-            return (
-                s.command(Motion::STOP, 0.0, false),
-                Progress::Failed(Failure::BallLost),
-            );
-        }
-        let aim = Aim {
-            direction: s.kick_direction(),
-            speed_mps: s.kick_speed_mps,
+        let aim = match self.approach.check(s, s.params.align.timeout_s) {
+            Ok(aim) => aim,
+            Err(failed) => return failed,
         };
         let (motion, kick) = around_ball(s.me, s.ball.pos, aim, s.params, s.period_s);
         (s.command(motion, kick, false), Progress::InProgress)

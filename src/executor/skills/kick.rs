@@ -69,38 +69,62 @@ pub fn strike(
     (motion, if aimed { kick_speed } else { 0.0 })
 }
 
-/// K's state.
+/// When an approach to the ball (K, or A-D on its way to K) started and where the ball was
+/// then. Both fail alike: after their timeout, or once the ball has moved away before the kick.
 #[derive(Clone, Debug)]
-pub struct Kick {
+pub struct Approach {
     started_s: f64,
     ball_start: Vector2<f64>,
 }
 
-impl Kick {
-    pub fn new(s: &Situation) -> Kick {
-        Kick {
+impl Approach {
+    pub fn new(s: &Situation) -> Approach {
+        Approach {
             started_s: s.now_s,
             ball_start: s.ball.pos,
         }
     }
 
+    /// The failing answer once `timeout_s` has passed or the ball has moved more than the
+    /// kick's `ball_moved_m` from where it lay at the start; else the aim at p_t.
+    pub fn check(&self, s: &Situation, timeout_s: f64) -> Result<Aim, (RobotCommand, Progress)> {
+        let failure = if s.timed_out(self.started_s, timeout_s) {
+            Some(Failure::Timeout)
+        } else if (s.ball.pos - self.ball_start).norm() > s.params.kick.ball_moved_m {
+            Some(Failure::BallLost)
+        } else {
+            None
+        };
+        match failure {
+            Some(failure) => Err((
+                s.command(Motion::STOP, 0.0, false),
+                Progress::Failed(failure),
+            )),
+            None => Ok(Aim {
+                direction: s.kick_direction(),
+                speed_mps: s.kick_speed_mps,
+            }),
+        }
+    }
+}
+
+/// K's state.
+#[derive(Clone, Debug)]
+pub struct Kick {
+    approach: Approach,
+}
+
+impl Kick {
+    pub fn new(s: &Situation) -> Kick {
+        Kick {
+            approach: Approach::new(s),
+        }
+    }
+
     pub fn step(&mut self, s: &Situation) -> (RobotCommand, Progress) {
-        let kick = &s.params.kick;
-        if s.timed_out(self.started_s, kick.timeout_s) {
-            return (
-                s.command(Motion::STOP, 0.0, false),
-                Progress::Failed(Failure::Timeout),
-            );
-        }
-        if (s.ball.pos - self.ball_start).norm() > kick.ball_moved_m {
-            return (
-                s.command(Motion::STOP, 0.0, false),
-                Progress::Failed(Failure::BallLost),
-            );
-        }
-        let aim = Aim {
-            direction: s.kick_direction(),
-            speed_mps: s.kick_speed_mps,
+        let aim = match self.approach.check(s, s.params.kick.timeout_s) {
+            Ok(aim) => aim,
+            Err(failed) => return failed,
         };
         let (motion, kick_speed) = strike(s.me, s.ball.pos, aim, s.params, s.period_s);
         (s.command(motion, kick_speed, false), Progress::InProgress)
