@@ -144,7 +144,8 @@ struct Tally {
     /// Ticks per skill that produced the command, in `Skill::ALL` order.
     by_skill: [u64; 4],
     done: u64,
-    failed: u64,
+    /// Jobs that failed, with why, in the order they failed.
+    failed: Vec<Failure>,
     undecodable: u64,
 }
 
@@ -279,8 +280,8 @@ pub(super) fn run(context: &Context, args: &LiveArgs) -> Result<Outcome> {
                 true
             }
             Progress::Failed(Failure::NotSeen) | Progress::InProgress => false,
-            Progress::Failed(_) => {
-                tally.failed += 1;
+            Progress::Failed(why) => {
+                tally.failed.push(why);
                 true
             }
         };
@@ -392,15 +393,25 @@ fn decision_proto(
     }
 }
 
+/// " (blocked, timeout)": why the failed jobs failed, or nothing when none did.
+fn failure_reasons(failed: &[Failure]) -> String {
+    if failed.is_empty() {
+        return String::new();
+    }
+    let reasons: Vec<&str> = failed.iter().map(|f| f.describe()).collect();
+    format!(" ({})", reasons.join(", "))
+}
+
 fn print_summary(elapsed: Duration, tally: &Tally, closed: &Closed) {
     println!(
         "live: {:.1} s of wall-clock time (a live run is not deterministic); {} frames, {} ticks, \
-         {} jobs done, {} failed, {} undecodable datagrams",
+         {} jobs done, {} failed{}, {} undecodable datagrams",
         elapsed.as_secs_f64(),
         tally.frames,
         tally.ticks,
         tally.done,
-        tally.failed,
+        tally.failed.len(),
+        failure_reasons(&tally.failed),
         tally.undecodable
     );
     println!("{:<6} {:>8}", "skill", "ticks");

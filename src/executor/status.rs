@@ -18,6 +18,19 @@ pub enum Failure {
     NotSeen,
 }
 
+impl Failure {
+    /// A few words for people: summaries and warnings.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Failure::BallLost => "ball lost",
+            Failure::Timeout => "timeout",
+            Failure::Blocked => "blocked",
+            Failure::DribbleLimit => "dribbling limit",
+            Failure::NotSeen => "not seen",
+        }
+    }
+}
+
 /// The state of the running skill after a tick.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Progress {
