@@ -8,6 +8,9 @@ mod it_log;
 #[path = "it_mcap.rs"]
 mod it_mcap;
 
+#[path = "it_ros2.rs"]
+mod it_ros2;
+
 #[path = "it_world.rs"]
 mod it_world;
 
@@ -22,3 +25,9 @@ mod it_labels;
 
 #[path = "it_lab.rs"]
 mod it_lab;
+
+#[path = "it_link.rs"]
+mod it_link;
+
+#[path = "it_live.rs"]
+mod it_live;
