@@ -57,12 +57,25 @@ pub struct EventConfig {
     /// kick fit works on 5 frames, `KickDetector`), short enough to decide before a receiver
     /// moves the ball (TIGERs `OngoingPassCalc` trusts a kick fit after 0.2 s).
     pub kick_target_window_s: f64,
-    /// A pass is aimed at a teammate: the teammate, moving on as it moves at the decision,
-    /// is within robot radius + ball radius of the kick line when the ball gets there, plus
-    /// this allowance (m) per metre the ball travels (aim error grows with distance). Default
-    /// 0.1 (TIGERs `OpponentPassReceiverCalc`: +0.1 m allowed per metre of distance to the
-    /// ball). The ball's rolling model is the geometry packet's (else TIGERs' `DIV_A`).
+    /// A pass is aimed at a teammate whose braking curve (where it would stop if it braked
+    /// now, at [`Self::receiver_brake_mps2`]) comes within this distance (m) of the kick line,
+    /// plus [`Self::receiver_aim_slack_per_m`] per metre from the ball. Default 0.3 (TIGERs
+    /// `OpponentPassReceiverCalc`, which infers the receiver of an opponent's pass this way).
+    pub receiver_curve_margin_m: f64,
+    /// ... and when no teammate is that close, this wider distance (m). Default 0.45 (TIGERs
+    /// `OpponentPassReceiverCalc`'s second pass, 450 mm).
+    pub receiver_curve_margin_wide_m: f64,
+    /// The allowance (m) added per metre between the ball and the teammate: aim error grows
+    /// with distance. Default 0.1 (TIGERs `OpponentPassReceiverCalc`: +0.1 m per metre of
+    /// distance to the ball).
     pub receiver_aim_slack_per_m: f64,
+    /// The deceleration (m/s²) of a robot's braking curve. Default 3.0 (the robot model of
+    /// E(p_t), `intercept_max_accel_mps2`: TIGERs' model of an unknown team).
+    pub receiver_brake_mps2: f64,
+    /// ... and the ball must reach it no faster than this (m/s): a faster ball is no pass a
+    /// robot receives. Default 2.5 (TIGERs `PassFactory`: default maximum ball speed when
+    /// receiving the ball, 2.5 m/s).
+    pub receiver_max_ball_speed_mps: f64,
     /// A kicked ball is not received by its own kicker within this time (s): the ball is still
     /// leaving its dribbler. Default 0.3: a 1 m/s kick (the slowest, `kick_min_speed_mps`)
     /// clears the 0.14 m of a robot's mouth twice over.
@@ -81,6 +94,11 @@ pub struct EventConfig {
     /// closer to its dribbler by this margin (m). Default 0.01 (ER-Force `hasBall` side
     /// hysteresis: twice the position error of 5 mm).
     pub takeover_margin_m: f64,
+    /// While the possessor still holds the ball, a robot holding it better takes it only
+    /// after holding it this long (s). Default 1.0 (paper §4.2: a steal is the taker having
+    /// the ball within a robot radius plus a ball radius for at least 1 second, which ends
+    /// stalemates of two robots driving into the ball).
+    pub steal_hold_s: f64,
     /// A possessor that is farther than this (m) from the ball, nobody else having taken it, no
     /// longer controls it (`lost`). Default 1.0: an align-non-dribbling robot lines up about a
     /// robot radius behind the ball (paper §3.2: at p_b + r_ρ·(p_b − p_t)/|p_b − p_t|) and
@@ -118,12 +136,17 @@ impl Default for EventConfig {
             chip_height_m: 0.15,
             shot_goal_margin_m: 0.12,
             kick_target_window_s: 0.15,
+            receiver_curve_margin_m: 0.3,
+            receiver_curve_margin_wide_m: 0.45,
             receiver_aim_slack_per_m: 0.1,
+            receiver_brake_mps2: 3.0,
+            receiver_max_ball_speed_mps: 2.5,
             kicker_blind_s: 0.3,
             reception_window_s: 0.2,
             ball_rest_speed_mps: 0.1,
             rest_timeout_s: 1.5,
             takeover_margin_m: 0.01,
+            steal_hold_s: 1.0,
             lost_distance_m: 1.0,
             team_near_gap_m: 0.04,
             team_far_gap_m: 0.08,

@@ -409,8 +409,9 @@ mod tests {
 
     #[test]
     fn a_brush_is_no_reception_and_the_ball_goes_on() {
-        // A shoots along +x. B stands 1.5 m ahead, 0.1 m beside the line, facing across it:
-        // the ball brushes it (its path comes within 0.1115 m) and rolls on to C, which takes
+        // A shoots along +x. B stands 1.5 m ahead, 0.115 m beside the line (not in the ball's
+        // way, which is within 0.1115 m), facing across it: the ball brushes it (its path comes
+        // within the touch distance, 0.1215 m) and rolls on to C, which takes
         // it at 3 m: the shot was blocked by C, not received by B.
         let stop_x = 3.0 - 0.1115;
         let arrive = 0.5 + (stop_x - 0.1115) / 4.0;
@@ -425,7 +426,7 @@ mod tests {
                 ball,
                 vec![
                     robot(A, 0.0, 0.0, 0.0),
-                    robot(B, 1.5, 0.1, std::f64::consts::FRAC_PI_2),
+                    robot(B, 1.5, 0.115, std::f64::consts::FRAC_PI_2),
                     robot(C, 3.0, 0.0, std::f64::consts::PI),
                 ],
                 true,
@@ -504,19 +505,19 @@ mod tests {
 
     #[test]
     fn the_target_comes_from_the_first_part_of_the_path() {
-        // A kicks along +x toward B, who stands still on the line 3 m ahead when the kick is
-        // seen but leaves it at 2 m/s 50 ms later (a robot clearing the corridor): not a
-        // pass; the ray also misses the goal mouth (y = 1.5): a clear.
+        // A kicks along +x; B stands 1 m beside the line 3 m ahead while the target is
+        // decided (0.15 s), then runs onto the line at 2 m/s from 0.8 s: what B did later does
+        // not make the kick a pass; the ray also misses the goal mouth (y = 1.5): a clear.
         let events = run(1.5, |t| {
             let ball = if t < 0.5 {
                 (0.1115, 1.5, 0.0, 0.0)
             } else {
                 (0.1115 + 4.0 * (t - 0.5), 1.5, 4.0, 0.0)
             };
-            let mut b = robot(B, 3.0, 1.5, std::f64::consts::PI);
-            if t >= 0.55 {
-                b.pos.y += 2.0 * (t - 0.55);
-                b.vel = Vector2::new(0.0, 2.0);
+            let mut b = robot(B, 3.0, 2.5, std::f64::consts::PI);
+            if t >= 0.8 {
+                b.pos.y -= (2.0 * (t - 0.8)).min(1.0);
+                b.vel = Vector2::new(0.0, -2.0);
             }
             frame(t, ball, vec![robot(A, 0.0, 1.5, 0.0), b], true)
         });

@@ -2,19 +2,24 @@
 //! [`EventConfig::kick_target_window_s`] of ball motion (the line the ball took then, and where
 //! the robots were and went), never from who touched the ball later:
 //! 1. a **shot** when the ball is headed into the attacked goal mouth (widened by
-//!    [`EventConfig::shot_goal_margin_m`]) and rolls that far;
-//! 2. else a **pass** when it is aimed at a teammate: the ball rolls to the teammate's
-//!    projection on the line, and the teammate, moving on as it moves now, is then within
-//!    robot radius + ball radius of the line, plus an aim allowance of
-//!    [`EventConfig::receiver_aim_slack_per_m`] per metre the ball travels (the closest such
-//!    teammate, relative to its allowance, is the intended receiver);
+//!    [`EventConfig::shot_goal_margin_m`]), rolls that far, and no teammate stands in its way
+//!    (a robot within robot radius + ball radius of the line before the goal would be hit
+//!    first: nobody shoots through a teammate);
+//! 2. else a **pass** when it is aimed at a teammate, inferred as TIGERs'
+//!    `OpponentPassReceiverCalc` infers the receiver of an opponent's pass: a teammate ahead,
+//!    which the ball reaches, whose braking curve (where it would stop from its velocity now)
+//!    comes within [`EventConfig::receiver_curve_margin_m`] of the line, or
+//!    [`EventConfig::receiver_curve_margin_wide_m`] when nobody is that close, plus
+//!    [`EventConfig::receiver_aim_slack_per_m`] per metre from the ball, and that the ball
+//!    reaches no faster than [`EventConfig::receiver_max_ball_speed_mps`]. The teammate best in
+//!    line relative to its allowance is the intended receiver;
 //! 3. else a **clear**.
 
 use nalgebra::Vector2;
 
 use super::config::EventConfig;
 use super::field::{attacked_goal_sign, goal_line_crossing};
-use super::kinematics::ball_travel_s;
+use super::kinematics::{ball_speed_after, ball_travel_s};
 use super::types::KickTarget;
 use crate::world::{Frame, RobotKey};
 
@@ -68,7 +73,8 @@ pub fn classify(
 }
 
 /// Whether the line crosses the attacked goal line (either goal line when the sides are
-/// unknown) within the widened mouth, and the ball rolls that far.
+/// unknown) within the widened mouth, the ball rolls that far, and no teammate stands on the
+/// line before it.
 fn is_shot(frame: &Frame, line: &KickLine, config: &EventConfig) -> bool {
     let geometry = &frame.geometry;
     let mouth = geometry.goal_width_m / 2.0 + config.shot_goal_margin_m;
@@ -83,14 +89,29 @@ fn is_shot(frame: &Frame, line: &KickLine, config: &EventConfig) -> bool {
             let distance = (crossing - line.origin).norm();
             y.abs() <= mouth
                 && ball_travel_s(&geometry.ball_model, line.speed_mps, distance).is_finite()
+                && !teammate_in_the_way(frame, line, distance)
         })
     })
+}
+
+/// Whether a teammate of the kicker stands on the line within `distance` (m) of its origin:
+/// its centre within robot radius + ball radius of the line, so the ball would hit it.
+fn teammate_in_the_way(frame: &Frame, line: &KickLine, distance: f64) -> bool {
+    let body = frame.geometry.max_robot_radius_m + frame.geometry.ball_radius_m;
+    let normal = Vector2::new(-line.direction.y, line.direction.x);
+    frame
+        .team(line.kicker.team)
+        .filter(|r| r.key != line.kicker)
+        .any(|r| {
+            let rel = r.pos - line.origin;
+            let along = rel.dot(&line.direction);
+            along > 0.0 && along < distance && rel.dot(&normal).abs() <= body
+        })
 }
 
 /// The teammate the kick is aimed at (see the module documentation).
 fn intended_receiver(frame: &Frame, line: &KickLine, config: &EventConfig) -> Option<RobotKey> {
     let geometry = &frame.geometry;
-    let body = geometry.max_robot_radius_m + geometry.ball_radius_m;
     let normal = Vector2::new(-line.direction.y, line.direction.x);
     frame
         .team(line.kicker.team)
@@ -98,21 +119,24 @@ fn intended_receiver(frame: &Frame, line: &KickLine, config: &EventConfig) -> Op
         .filter_map(|r| {
             let rel = r.pos - line.origin;
             let along = rel.dot(&line.direction);
-            let arrival_s = ball_travel_s(&geometry.ball_model, line.speed_mps, along);
-            if along <= 0.0 || !arrival_s.is_finite() {
+            // Ahead, and the ball gets there slowly enough to be received.
+            let arrival = ball_speed_after(&geometry.ball_model, line.speed_mps, along.max(0.0))?;
+            if along <= 0.0 || arrival > config.receiver_max_ball_speed_mps {
                 return None;
             }
-            // Signed offset from the line and the speed toward it (negative: moving away).
-            let offset = rel.dot(&normal);
-            let lateral_mps = r.vel.dot(&normal);
-            let toward_mps = if offset.abs() < 1e-9 {
-                -lateral_mps.abs()
+            // The braking curve: from where it is to where it stops braking from its velocity.
+            let speed = r.vel.norm();
+            let stop = rel + r.vel * (speed / (2.0 * config.receiver_brake_mps2));
+            let (now, then) = (rel.dot(&normal), stop.dot(&normal));
+            let curve = if now * then <= 0.0 {
+                0.0
             } else {
-                -offset.signum() * lateral_mps
+                now.abs().min(then.abs())
             };
-            let predicted = (offset.abs() - toward_mps * arrival_s).max(0.0);
-            let allowance = body + config.receiver_aim_slack_per_m * along;
-            (predicted <= allowance).then_some((r.key, predicted / allowance))
+            let slack = config.receiver_aim_slack_per_m * rel.norm();
+            let narrow = config.receiver_curve_margin_m + slack;
+            (curve <= config.receiver_curve_margin_wide_m + slack)
+                .then_some((r.key, curve / narrow))
         })
         .min_by(|a, b| a.1.total_cmp(&b.1))
         .map(|(key, _)| key)
@@ -124,8 +148,13 @@ mod tests {
     use crate::events::scenes::{A, B, C, frame, robot};
     use crate::world::RobotState;
 
-    /// A kicks from (0.1115, 0) along (vx, vy) at |v| = 4 m/s; yellow attacks +x.
-    fn kick_along(vx: f64, vy: f64, others: Vec<RobotState>) -> (KickTarget, Option<RobotKey>) {
+    /// A kicks from (0.1115, 0) along (vx, vy) at `speed` (m/s); yellow attacks +x.
+    fn kick_at(
+        speed: f64,
+        vx: f64,
+        vy: f64,
+        others: Vec<RobotState>,
+    ) -> (KickTarget, Option<RobotKey>) {
         let mut robots = vec![robot(A, 0.0, 0.0, vy.atan2(vx))];
         robots.extend(others);
         let f = frame(0.0, (0.1115, 0.0, vx, vy), robots, true);
@@ -134,9 +163,23 @@ mod tests {
             kicker: A,
             origin: Vector2::new(0.1115, 0.0),
             direction,
-            speed_mps: 4.0,
+            speed_mps: speed,
         };
         classify(&f, &line, &EventConfig::default())
+    }
+
+    /// ... at 3 m/s: 1.76 m/s after 2 m, 1.36 m/s after 4.4 m (two-phase model).
+    fn kick_along(vx: f64, vy: f64, others: Vec<RobotState>) -> (KickTarget, Option<RobotKey>) {
+        kick_at(3.0, vx, vy, others)
+    }
+
+    #[test]
+    fn a_ball_too_fast_to_receive_is_no_pass() {
+        // 6 m/s to a teammate 1 m ahead on the line: it arrives at √(36 − 6) = 5.5 m/s, above
+        // the 2.5 m/s a receiver takes; kicked at 2.5 m/s it arrives at 1.5 m/s.
+        let b = || vec![robot(B, 0.1115, 1.1115, 0.0)];
+        assert_eq!(kick_at(6.0, 0.0, 1.0, b()), (KickTarget::Clear, None));
+        assert_eq!(kick_at(2.5, 0.0, 1.0, b()), (KickTarget::Pass, Some(B)));
     }
 
     fn moving(mut r: RobotState, vx: f64, vy: f64) -> RobotState {
@@ -159,13 +202,24 @@ mod tests {
             kick_along(0.19f64.cos(), 0.19f64.sin(), vec![]).0,
             KickTarget::Clear
         );
-        // An opponent on the line changes nothing; nor does a teammate: the goal comes first.
+        // An opponent on the line changes nothing, nor does a teammate beside it that could
+        // reach it: the goal comes first.
         assert_eq!(
             kick_along(
                 1.0,
                 0.0,
-                vec![robot(C, 2.0, 0.0, 0.0), robot(B, 3.0, 0.0, 0.0)]
+                vec![robot(C, 2.0, 0.0, 0.0), robot(B, 3.0, 0.5, 0.0)]
             ),
+            (KickTarget::Shot, None)
+        );
+        // A teammate standing on the line would be hit first: the kick is a pass to it.
+        assert_eq!(
+            kick_along(1.0, 0.0, vec![robot(B, 3.0, 0.05, 0.0)]),
+            (KickTarget::Pass, Some(B))
+        );
+        // ... but not one behind the goal line's crossing or behind the kicker.
+        assert_eq!(
+            kick_along(1.0, 0.0, vec![robot(B, -1.0, 0.0, 0.0)]),
             (KickTarget::Shot, None)
         );
     }
@@ -193,32 +247,37 @@ mod tests {
 
     #[test]
     fn aimed_at_a_teammate_is_a_pass() {
-        // Straight up (+y) to B 2 m away, 0.2 m off the line: allowance 0.1115 + 0.1 × 2.
+        // Straight up (+y) to B about 2 m away, 0.2 m off the line: within 0.3 + 0.1 × 2.01.
         assert_eq!(
             kick_along(0.0, 1.0, vec![robot(B, 0.3115, 2.0, 0.0)]),
             (KickTarget::Pass, Some(B))
         );
-        // 0.4 m off the line and standing: beyond the allowance, a clear.
+        // 0.6 m off: beyond 0.3 + 0.21 but within the second pass's 0.45 + 0.21.
         assert_eq!(
-            kick_along(0.0, 1.0, vec![robot(B, 0.5115, 2.0, 0.0)]),
+            kick_along(0.0, 1.0, vec![robot(B, 0.7115, 2.0, 0.0)]),
+            (KickTarget::Pass, Some(B))
+        );
+        // 0.8 m off and standing: beyond both, a clear.
+        assert_eq!(
+            kick_along(0.0, 1.0, vec![robot(B, 0.9115, 2.0, 0.0)]),
             (KickTarget::Clear, None)
         );
-        // ... unless it moves onto the line: at 0.5 m/s toward it for the 0.65 s the ball
-        // takes, it is 0.08 m off on arrival.
+        // ... unless it is moving onto the line: braking from 1.5 m/s at 3 m/s² it stops
+        // 0.375 m closer, 0.425 m off.
         assert_eq!(
             kick_along(
                 0.0,
                 1.0,
-                vec![moving(robot(B, 0.5115, 2.0, 0.0), -0.5, 0.0)]
+                vec![moving(robot(B, 0.9115, 2.0, 0.0), -1.5, 0.0)]
             ),
             (KickTarget::Pass, Some(B))
         );
-        // On the line but leaving it at 1 m/s: 0.65 m off by the time the ball is there.
+        // Its braking curve crossing the line counts as on it.
         assert_eq!(
-            kick_along(0.0, 1.0, vec![moving(robot(B, 0.1115, 2.0, 0.0), 1.0, 0.0)]),
-            (KickTarget::Clear, None)
+            kick_along(0.0, 1.0, vec![moving(robot(B, 1.2, 2.0, 0.0), -3.0, 0.0)]),
+            (KickTarget::Pass, Some(B))
         );
-        // Behind the kicker, or farther than the ball rolls: no receiver.
+        // Behind the kicker: no receiver; far ahead on the line: a pass.
         assert_eq!(
             kick_along(0.0, 1.0, vec![robot(B, 0.1115, -2.0, 0.0)]),
             (KickTarget::Clear, None)

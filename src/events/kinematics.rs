@@ -29,6 +29,20 @@ pub fn ball_travel_s(model: &BallModel, speed: f64, distance: f64) -> f64 {
     time_at(switch, roll, distance - slide_len).map_or(f64::INFINITY, |rest| slide_s + rest)
 }
 
+/// The speed (m/s) of a ball kicked at `speed` once it has rolled `distance` (m) under `model`;
+/// `None` when it stops before.
+pub fn ball_speed_after(model: &BallModel, speed: f64, distance: f64) -> Option<f64> {
+    let (slide, roll) = (model.acc_slide_mps2, model.acc_roll_mps2);
+    let switch = speed * model.k_switch;
+    let slide_len = (speed * speed - switch * switch) / (2.0 * slide);
+    let squared = if distance <= slide_len {
+        speed * speed - 2.0 * slide * distance
+    } else {
+        switch * switch - 2.0 * roll * (distance - slide_len)
+    };
+    (squared >= 0.0).then(|| squared.sqrt())
+}
+
 /// Time (s) a robot at rest needs to cover `distance` (m) accelerating at `accel` (m/s²) up to
 /// `max_speed` (m/s).
 pub fn robot_travel_s(distance: f64, max_speed: f64, accel: f64) -> f64 {
@@ -61,6 +75,17 @@ mod tests {
         // A 1 m/s ball stops after 0.091 + 0.788 m: it never reaches 2 m.
         assert!(ball_travel_s(&MODEL, 1.0, 2.0).is_infinite());
         assert_eq!(ball_travel_s(&MODEL, 3.0, 0.0), 0.0);
+    }
+
+    #[test]
+    fn ball_speeds_by_hand() {
+        // 4 m/s: 2.56 m/s at the end of the slide (1.5744 m), then √(6.5536 − 0.52) 1 m later.
+        let at = |d| ball_speed_after(&MODEL, 4.0, d).unwrap();
+        assert!((at(1.5744) - 2.56).abs() < 1e-3);
+        assert!((at(2.5744) - (2.56f64 * 2.56 - 0.52).sqrt()).abs() < 1e-3);
+        assert!((at(1.0) - (16.0f64 - 6.0).sqrt()).abs() < 1e-12);
+        // A 1 m/s ball stops after 0.091 + 0.788 m.
+        assert_eq!(ball_speed_after(&MODEL, 1.0, 2.0), None);
     }
 
     #[test]
