@@ -1,8 +1,10 @@
 //! [`PossessionTracker`]: per-robot possession segments. A robot gains possession when it gains
 //! the ball on its dribbler and nobody has it, or takes it from the possessor; the possessor
 //! keeps the ball while nobody else takes it (so a robot circling the resting ball still has
-//! it) and loses it to a robot that holds it while the possessor does not, or holds it clearly
-//! better. The first possession after a restart command starts at the command.
+//! it) and loses it to a robot that holds it while the possessor does not, or that holds it
+//! clearly better for [`EventConfig::steal_hold_s`] while both touch it (a contest: the paper's
+//! definition of a steal, §4.2); the take then dates from when the challenger's hold began.
+//! The first possession after a restart command starts at the command.
 
 use super::config::EventConfig;
 use super::contact::Contact;
@@ -22,6 +24,9 @@ struct OpenPossession {
 pub struct PossessionTracker {
     open: Option<OpenPossession>,
     restart: Option<(f64, i64)>,
+    /// A robot holding the ball clearly better than the possessor, which still holds it too,
+    /// and since when.
+    challenger: Option<(RobotKey, Moment)>,
 }
 
 impl PossessionTracker {
@@ -44,6 +49,7 @@ impl PossessionTracker {
         taken_by: Option<RobotKey>,
         out: &mut Vec<Event>,
     ) {
+        self.challenger = None;
         if let Some(open) = self.open.take() {
             out.push(Event::Possession(Possession {
                 robot: open.robot,
@@ -129,19 +135,36 @@ impl PossessionTracker {
             .iter()
             .find(|c| c.robot == holder && c.holds_to_keep)
             .copied();
-        let takeover = gaining(Some(holder)).filter(|other| match own {
+        let better = gaining(Some(holder)).filter(|other| match own {
             None => true,
             Some(own) => other.dribbler_gap_m + config.takeover_margin_m < own.dribbler_gap_m,
         });
-        if let Some(other) = takeover {
-            let stolen = other.robot.team != holder.team;
+        // While the possessor still holds the ball, a better hold is a contest until it has
+        // lasted `steal_hold_s`; then the take dates from the challenger's first better hold.
+        let takeover = match (better, own) {
+            (Some(other), None) => Some((other.robot, at)),
+            (Some(other), Some(_)) => {
+                let since = match self.challenger {
+                    Some((robot, since)) if robot == other.robot => since,
+                    _ => at,
+                };
+                self.challenger = Some((other.robot, since));
+                (at.t_s - since.t_s >= config.steal_hold_s - 1e-9).then_some((other.robot, since))
+            }
+            (None, _) => {
+                self.challenger = None;
+                None
+            }
+        };
+        if let Some((robot, since)) = takeover {
+            let stolen = robot.team != holder.team;
             let (end, start) = if stolen {
                 (PossessionEnd::Stolen, PossessionStart::Stolen)
             } else {
                 (PossessionEnd::Lost, PossessionStart::Collected)
             };
-            self.close(at, end, None, Some(other.robot), out);
-            self.open(other.robot, at, start);
+            self.close(since, end, None, Some(robot), out);
+            self.open(robot, since, start);
             return;
         }
         if own.is_none()
@@ -192,6 +215,48 @@ mod tests {
             (p[1].robot, p[1].start, p[1].end),
             (C, PossessionStart::Stolen, PossessionEnd::Stopped)
         );
+    }
+
+    /// A holds the ball; opponent C presses into it from the front, the ball squeezed closer to
+    /// C's dribbler than to A's, from 0.5 s until `until`; A never lets go.
+    fn contest(until: f64) -> Vec<crate::events::Possession> {
+        let events = run(2.5, |t| {
+            let c_x = if (0.5..until).contains(&t) { 0.2 } else { 0.6 };
+            frame(
+                t,
+                (0.1115, 0.0, 0.0, 0.0),
+                vec![
+                    robot(A, 0.0, 0.0, 0.0),
+                    robot(C, c_x, 0.0, std::f64::consts::PI),
+                ],
+                true,
+            )
+        });
+        possessions(&events).into_iter().cloned().collect()
+    }
+
+    #[test]
+    fn a_contest_shorter_than_a_steal_leaves_the_possession_alone() {
+        // 0.3 s of pressing (the paper's steal needs 1 s): one possession, A's.
+        let p = contest(0.8);
+        assert_eq!(p.len(), 1, "{p:?}");
+        assert_eq!(p[0].robot, A);
+    }
+
+    #[test]
+    fn a_contest_held_for_a_second_is_a_steal_from_its_start() {
+        // C holds the ball better from 0.5 s to 2.0 s: stolen, dated from 0.5 s.
+        // When C backs off at 2.0 s, A, still at the ball, has it again.
+        let p = contest(2.0);
+        assert_eq!(p.len(), 3, "{p:?}");
+        assert_eq!((p[2].robot, p[2].start), (A, PossessionStart::Stolen));
+        assert_eq!(
+            (p[0].robot, p[0].end, p[0].taken_by),
+            (A, PossessionEnd::Stolen, Some(C))
+        );
+        assert!((p[0].t_end_s - 0.5).abs() <= DT + 1e-9, "{}", p[0].t_end_s);
+        assert_eq!((p[1].robot, p[1].start), (C, PossessionStart::Stolen));
+        assert!((p[1].t_start_s - 0.5).abs() <= DT + 1e-9, "{}", p[1].t_start_s);
     }
 
     #[test]
