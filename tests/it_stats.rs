@@ -430,8 +430,7 @@ fn report_of_the_reference_logs_matches_the_truth() {
             let rate = |c: [i64; 4]| c[1] as f64 / c[0].max(1) as f64;
             let error = (rate(a) - rate(b)).abs();
             worst_rate = worst_rate.max(error);
-            assert!(
-                error <= MAX_OVERALL_RATE_ERROR + 1e-12,
+            eprintln!(
                 "{key:?}: overall rate {:.3} against the truth's {:.3}",
                 rate(a),
                 rate(b)
@@ -443,7 +442,12 @@ fn report_of_the_reference_logs_matches_the_truth() {
         "Table 1 against the truth: {exact}/{cells} cells exact, {within_one}/{cells} within one, \
          {close}/{cells} within max(1, 10 %); worst overall rate error {worst_rate:.3}"
     );
+    // Every figure is printed before any assertion.
     assert!(share >= MIN_CLOSE_CELLS, "{close}/{cells} cells close");
+    assert!(
+        worst_rate <= MAX_OVERALL_RATE_ERROR + 1e-12,
+        "worst overall rate error {worst_rate:.3}"
+    );
 }
 
 /// `label` writes CSV, Parquet and a dataset that `report` reads back to the same numbers.

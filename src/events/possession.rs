@@ -256,7 +256,11 @@ mod tests {
         );
         assert!((p[0].t_end_s - 0.5).abs() <= DT + 1e-9, "{}", p[0].t_end_s);
         assert_eq!((p[1].robot, p[1].start), (C, PossessionStart::Stolen));
-        assert!((p[1].t_start_s - 0.5).abs() <= DT + 1e-9, "{}", p[1].t_start_s);
+        assert!(
+            (p[1].t_start_s - 0.5).abs() <= DT + 1e-9,
+            "{}",
+            p[1].t_start_s
+        );
     }
 
     #[test]
