@@ -51,6 +51,13 @@ pub struct EventConfig {
     /// The shot test widens the goal mouth by this much (m) on each side. Default 0.12 (TIGERs
     /// `ShotDetection`: goal line widened by 120 mm).
     pub shot_goal_margin_m: f64,
+    /// ... and a kick that would still reach the goal line faster than
+    /// [`Self::receiver_max_ball_speed_mps`] (too fast for any robot to receive, so it was
+    /// meant to score) by this much more (m) per metre from the ball to the goal line: aim
+    /// error is an angle, so the miss grows with distance. Default 0.1 (TIGERs
+    /// `OpponentPassReceiverCalc`: +0.1 m of aim allowance per metre of distance, the same
+    /// allowance [`Self::receiver_aim_slack_per_m`] gives a pass).
+    pub shot_aim_slack_per_m: f64,
     /// The kick target (pass, shot or clear) is decided from the ball's path over this long
     /// (s) after the kick is seen, or when the path ends sooner. Default 0.15: long enough for
     /// a line fit through 9 frames at 60 Hz to average out 2–3 mm of vision noise (TIGERs'
@@ -135,6 +142,7 @@ impl Default for EventConfig {
             kick_refractory_s: 0.1,
             chip_height_m: 0.15,
             shot_goal_margin_m: 0.12,
+            shot_aim_slack_per_m: 0.1,
             kick_target_window_s: 0.15,
             receiver_curve_margin_m: 0.3,
             receiver_curve_margin_wide_m: 0.45,

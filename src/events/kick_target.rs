@@ -2,7 +2,10 @@
 //! [`EventConfig::kick_target_window_s`] of ball motion (the line the ball took then, and where
 //! the robots were and went), never from who touched the ball later:
 //! 1. a **shot** when the ball is headed into the attacked goal mouth (widened by
-//!    [`EventConfig::shot_goal_margin_m`]), rolls that far, and no teammate stands in its way
+//!    [`EventConfig::shot_goal_margin_m`], and by [`EventConfig::shot_aim_slack_per_m`] per
+//!    metre when the ball would reach the goal line too fast for any robot to receive it, so
+//!    that a shot aimed a few degrees wide is still a shot), rolls that far, and no teammate
+//!    stands in its way
 //!    (a robot within robot radius + ball radius of the line before the goal would be hit
 //!    first: nobody shoots through a teammate);
 //! 2. else a **pass** when it is aimed at a teammate, inferred as TIGERs'
@@ -19,7 +22,7 @@ use nalgebra::Vector2;
 
 use super::config::EventConfig;
 use super::field::{attacked_goal_sign, goal_line_crossing};
-use super::kinematics::{ball_speed_after, ball_travel_s};
+use super::kinematics::ball_speed_after;
 use super::types::KickTarget;
 use crate::world::{Frame, RobotKey};
 
@@ -87,9 +90,17 @@ fn is_shot(frame: &Frame, line: &KickLine, config: &EventConfig) -> bool {
         goal_line_crossing(line.origin, line.direction, sign, geometry).is_some_and(|y| {
             let crossing = Vector2::new(sign * geometry.field_length_m / 2.0, y);
             let distance = (crossing - line.origin).norm();
-            y.abs() <= mouth
-                && ball_travel_s(&geometry.ball_model, line.speed_mps, distance).is_finite()
-                && !teammate_in_the_way(frame, line, distance)
+            // `None` when the ball stops short of the goal line.
+            let Some(arrival) = ball_speed_after(&geometry.ball_model, line.speed_mps, distance)
+            else {
+                return false;
+            };
+            let slack = if arrival > config.receiver_max_ball_speed_mps {
+                config.shot_aim_slack_per_m * distance
+            } else {
+                0.0
+            };
+            y.abs() <= mouth + slack && !teammate_in_the_way(frame, line, distance)
         })
     })
 }
@@ -222,6 +233,20 @@ mod tests {
             kick_along(1.0, 0.0, vec![robot(B, -1.0, 0.0, 0.0)]),
             (KickTarget::Shot, None)
         );
+    }
+
+    #[test]
+    fn a_fast_kick_a_little_wide_of_the_goal_is_a_shot() {
+        // 0.19 rad up crosses x = 6 at y = 1.13 m, 5.99 m away: outside the 0.9 + 0.12 m
+        // mouth. At 6 m/s the ball gets there at 3.7 m/s, too fast to receive, so the mouth
+        // widens by 0.1 × 5.99 m to 1.62 m: a shot gone wide. At 3 m/s (above) it arrives
+        // slower than 2.5 m/s and stays a clear. 0.30 rad crosses at 1.82 m, beyond 1.64 m.
+        let up = |a: f64| (a.cos(), a.sin());
+        let (vx, vy) = up(0.19);
+        assert_eq!(kick_at(6.0, vx, vy, vec![]), (KickTarget::Shot, None));
+        assert_eq!(kick_at(3.0, vx, vy, vec![]), (KickTarget::Clear, None));
+        let (vx, vy) = up(0.30);
+        assert_eq!(kick_at(6.0, vx, vy, vec![]), (KickTarget::Clear, None));
     }
 
     #[test]
