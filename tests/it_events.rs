@@ -157,14 +157,17 @@ fn scores(name: &str) -> Scores {
     }
     let targets_right: usize = (0..3).map(|i| confusion[i][i]).sum();
     let target_agreement = targets_right as f64 / true_kicks.len().max(1) as f64;
-    // Pass outcomes: every true pass, through its kick.
+    // Pass outcomes: every true pass, through its kick: the flight's outcome (completed,
+    // intercepted, deflected, out, ...) must be the truth's. Whether the kick was a pass at all is
+    // the kick-target agreement above, asserted on its own, so a kick-target error is not
+    // counted twice.
     let passes = truth["passes"].as_array().unwrap();
     let mut right = 0usize;
     for pass in passes {
         let kick = pass["kick"].as_u64().unwrap() as usize;
         let outcome = pass["outcome"].as_str().unwrap();
         let ours = matched_kick[kick].map(|j| &kicks[j]);
-        let ok = ours.is_some_and(|k| k.target == KickTarget::Pass && k.outcome.name() == outcome);
+        let ok = ours.is_some_and(|k| k.outcome.name() == outcome);
         if ok {
             right += 1;
         } else {

@@ -24,7 +24,7 @@ use super::config::EventConfig;
 use super::field::{attacked_goal_sign, goal_line_crossing};
 use super::kinematics::ball_speed_after;
 use super::types::KickTarget;
-use crate::world::{Frame, RobotKey};
+use crate::world::{Frame, RobotKey, RobotState};
 
 /// The line a kicked ball took over the first part of its path.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -105,31 +105,36 @@ fn is_shot(frame: &Frame, line: &KickLine, config: &EventConfig) -> bool {
     })
 }
 
-/// Whether a teammate of the kicker stands on the line within `distance` (m) of its origin:
-/// its centre within robot radius + ball radius of the line, so the ball would hit it.
-fn teammate_in_the_way(frame: &Frame, line: &KickLine, distance: f64) -> bool {
-    let body = frame.geometry.max_robot_radius_m + frame.geometry.ball_radius_m;
+/// The kicker's teammates with their offset from the kick's origin split along the line (m,
+/// positive ahead) and across it (m, signed).
+fn teammates_on_the_line<'a>(
+    frame: &'a Frame,
+    line: &'a KickLine,
+) -> impl Iterator<Item = (&'a RobotState, Vector2<f64>, f64, f64)> + 'a {
     let normal = Vector2::new(-line.direction.y, line.direction.x);
     frame
         .team(line.kicker.team)
         .filter(|r| r.key != line.kicker)
-        .any(|r| {
+        .map(move |r| {
             let rel = r.pos - line.origin;
-            let along = rel.dot(&line.direction);
-            along > 0.0 && along < distance && rel.dot(&normal).abs() <= body
+            (r, rel, rel.dot(&line.direction), rel.dot(&normal))
         })
+}
+
+/// Whether a teammate of the kicker stands on the line within `distance` (m) of its origin:
+/// its centre within robot radius + ball radius of the line, so the ball would hit it.
+fn teammate_in_the_way(frame: &Frame, line: &KickLine, distance: f64) -> bool {
+    let body = frame.geometry.max_robot_radius_m + frame.geometry.ball_radius_m;
+    teammates_on_the_line(frame, line)
+        .any(|(_, _, along, across)| along > 0.0 && along < distance && across.abs() <= body)
 }
 
 /// The teammate the kick is aimed at (see the module documentation).
 fn intended_receiver(frame: &Frame, line: &KickLine, config: &EventConfig) -> Option<RobotKey> {
     let geometry = &frame.geometry;
     let normal = Vector2::new(-line.direction.y, line.direction.x);
-    frame
-        .team(line.kicker.team)
-        .filter(|r| r.key != line.kicker)
-        .filter_map(|r| {
-            let rel = r.pos - line.origin;
-            let along = rel.dot(&line.direction);
+    teammates_on_the_line(frame, line)
+        .filter_map(|(r, rel, along, now)| {
             // Ahead, and the ball gets there slowly enough to be received.
             let arrival = ball_speed_after(&geometry.ball_model, line.speed_mps, along.max(0.0))?;
             if along <= 0.0 || arrival > config.receiver_max_ball_speed_mps {
@@ -138,7 +143,7 @@ fn intended_receiver(frame: &Frame, line: &KickLine, config: &EventConfig) -> Op
             // The braking curve: from where it is to where it stops braking from its velocity.
             let speed = r.vel.norm();
             let stop = rel + r.vel * (speed / (2.0 * config.receiver_brake_mps2));
-            let (now, then) = (rel.dot(&normal), stop.dot(&normal));
+            let then = stop.dot(&normal);
             let curve = if now * then <= 0.0 {
                 0.0
             } else {
@@ -157,7 +162,6 @@ fn intended_receiver(frame: &Frame, line: &KickLine, config: &EventConfig) -> Op
 mod tests {
     use super::*;
     use crate::events::scenes::{A, B, C, frame, robot};
-    use crate::world::RobotState;
 
     /// A kicks from (0.1115, 0) along (vx, vy) at `speed` (m/s); yellow attacks +x.
     fn kick_at(
