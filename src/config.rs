@@ -1,5 +1,5 @@
 //! [`Config`]: every threshold of the pipeline in one serde structure, with documented
-//! defaults: the world model, the event detectors and the skill labels. `--config FILE` reads
+//! defaults: the world model, the event detectors, the skill labels and the simulator. `--config FILE` reads
 //! it as TOML (any table or field may be left out); `ssl-skills config --default` prints it.
 
 use std::path::Path;
@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::events::EventConfig;
 use crate::labels::LabelConfig;
+use crate::sim::SimParams;
 use crate::world::WorldConfig;
 
 /// Every setting, by stage.
@@ -21,6 +22,8 @@ pub struct Config {
     pub events: EventConfig,
     /// Predicates, SDA and maneuver classifier (`[labels]`).
     pub labels: LabelConfig,
+    /// The embedded simulator's physical constants (`[sim]`, used by `simulate`).
+    pub sim: SimParams,
 }
 
 impl Config {

@@ -15,5 +15,6 @@ pub mod labels;
 pub mod output;
 pub mod pipeline;
 pub mod proto;
+pub mod sim;
 pub mod stats;
 pub mod world;

@@ -19,3 +19,6 @@ mod it_stats;
 
 #[path = "it_labels.rs"]
 mod it_labels;
+
+#[path = "it_sim.rs"]
+mod it_sim;

@@ -14,6 +14,7 @@ mod info;
 mod label;
 mod progress;
 mod report;
+mod simulate;
 
 use std::io::{self, IsTerminal as _};
 use std::path::PathBuf;
@@ -84,6 +85,9 @@ enum Command {
     Events(events::EventsArgs),
     /// Print the configuration (every threshold with its default) as TOML.
     Config(config_cmd::ConfigArgs),
+    /// Run the paper's passing-with-marking experiments (EXP1, EXP2, Table 4) in the embedded
+    /// simulator on the executor's skills and print its Tables 2–4 beside the paper's counts.
+    Simulate(simulate::SimulateArgs),
 }
 
 /// Options that select part of an input: by time, and MCAP channels by topic.
@@ -254,6 +258,7 @@ pub fn main() -> ExitCode {
         Command::Label(args) => label::run(&context, args),
         Command::Report(args) => report::run(&context, args),
         Command::Compare(args) => compare::run(&context, args),
+        Command::Simulate(args) => simulate::run(&context, args),
     };
     match result {
         Ok(Outcome::Success) => ExitCode::SUCCESS,

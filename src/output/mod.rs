@@ -7,3 +7,4 @@ pub mod frames_table;
 pub mod plot;
 pub mod possessions;
 pub mod report;
+pub mod sim_table;

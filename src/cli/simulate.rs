@@ -1,0 +1,308 @@
+//! `ssl-skills simulate exp1|exp2|table4|all`: the paper's passing-with-marking experiments
+//! (Tables 2–4) in the embedded simulator, on the executor's skills. Wires [`crate::sim`] (the
+//! physics, scenarios, judge and runner; the robots see the rendered vision through the world
+//! model as they would see a log or a field) to the output, and with `--record` writes one SSL
+//! log per episode with the executor's decisions beside it.
+
+use std::fs::{self, File};
+use std::io::{self, BufWriter, Write as _};
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context as _, bail};
+use clap::{Args, ValueEnum};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use prost::Message as _;
+
+use super::{Context, Outcome};
+use crate::executor::ExecutorParams;
+use crate::input::log_format::type_id;
+use crate::input::{LogWriter, WriteOptions};
+use crate::output::sim_table::{SimFormat, write_rows};
+use crate::sim::episode::{EpisodeResult, EpisodeSpec, Recording, Timed, VisionPerception};
+use crate::sim::policy::{ExperimentPolicy, RobotDecision};
+use crate::sim::scenario::{self, Approach, Experiment, Opponent};
+use crate::sim::{
+    PerfectPerception, SimPacket, SimParams, episode_specs, run_all, run_episode, summarise,
+};
+
+#[derive(Debug, Args)]
+pub(super) struct SimulateArgs {
+    /// Which experiment: EXP1 (ρ faces the ball and the taker), EXP2 (ρ faces away from the
+    /// taker, ball on its dribbler), TABLE4 (EXP1 against Clear ball at the real-robot
+    /// distances), or all three.
+    #[arg(value_enum)]
+    experiment: Which,
+    /// Episodes per cell and approach (the paper ran 100).
+    #[arg(long, default_value_t = 100, value_name = "N")]
+    episodes: u32,
+    /// Seed of the run: every episode's start jitter, actuation, kick and vision noise derive
+    /// from it, so the same seed gives the same results on any number of threads.
+    #[arg(long, default_value_t = 1, value_name = "N")]
+    seed: u64,
+    /// Only these approaches (repeatable; default all: A-D, D-R, D-M alone, and the SDA).
+    #[arg(long, value_enum, value_name = "APPROACH")]
+    approach: Vec<ApproachArg>,
+    /// Only these opponents (repeatable; default both).
+    #[arg(long, value_enum, value_name = "OPPONENT")]
+    opponent: Vec<OpponentArg>,
+    /// Output format. JSON is a list of rows {experiment, opponent, d_t_mm, approach,
+    /// episodes, successes, steals, rate, ci_low, ci_high, paper_successes, paper_episodes};
+    /// CSV has those columns.
+    #[arg(long, value_enum, default_value_t = SimFormat::Table)]
+    format: SimFormat,
+    /// Write the table to FILE instead of standard output.
+    #[arg(short, long, value_name = "FILE")]
+    output: Option<PathBuf>,
+    /// Write every episode to DIR: `<episode>.log` (the rendered vision and referee as an
+    /// SSL log, readable by every other subcommand), `<episode>.decisions.csv` (the executor's
+    /// choice per robot per frame) and `episodes.csv` (each episode's outcome).
+    #[arg(long, value_name = "DIR")]
+    record: Option<PathBuf>,
+    /// Worker threads (default: one per core). Results do not depend on it.
+    #[arg(long, value_name = "N")]
+    threads: Option<usize>,
+    /// Let the robots see the true state instead of the rendered vision through the world
+    /// model (no noise, no filter latency): separates perception from physics.
+    #[arg(long)]
+    perfect_vision: bool,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum Which {
+    Exp1,
+    Exp2,
+    Table4,
+    All,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum ApproachArg {
+    #[value(name = "A-D", alias = "ad")]
+    Ad,
+    #[value(name = "D-R", alias = "dr")]
+    Dr,
+    #[value(name = "D-M", alias = "dm")]
+    Dm,
+    #[value(name = "SDA", alias = "sda")]
+    Sda,
+}
+
+impl ApproachArg {
+    fn approach(self) -> Approach {
+        match self {
+            ApproachArg::Ad => Approach::AlignNonDribbling,
+            ApproachArg::Dr => Approach::DribblingRotate,
+            ApproachArg::Dm => Approach::DribblingMove,
+            ApproachArg::Sda => Approach::Sda,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum OpponentArg {
+    DriveToBall,
+    ClearBall,
+}
+
+impl OpponentArg {
+    fn opponent(self) -> Opponent {
+        match self {
+            OpponentArg::DriveToBall => Opponent::DriveToBall,
+            OpponentArg::ClearBall => Opponent::ClearBall,
+        }
+    }
+}
+
+/// One episode with the CLI's perception.
+pub fn run_one(
+    params: &SimParams,
+    executor: &ExecutorParams,
+    spec: &EpisodeSpec,
+    perfect_vision: bool,
+    record: bool,
+) -> (EpisodeResult, Option<Recording<RobotDecision>>) {
+    let mut policy = ExperimentPolicy::new(spec, executor);
+    if perfect_vision {
+        run_episode(params, spec, &mut policy, &mut PerfectPerception, record)
+    } else {
+        let mut perception = VisionPerception::new(VisionPerception::online_config());
+        run_episode(params, spec, &mut policy, &mut perception, record)
+    }
+}
+
+/// The file stem of an episode's recording.
+fn episode_name(spec: &EpisodeSpec) -> String {
+    format!(
+        "{}_{}_{}mm_{}_{:04}",
+        spec.cell.experiment.name().to_ascii_lowercase(),
+        spec.cell.opponent.name(),
+        (spec.cell.d_t_m * 1000.0).round(),
+        spec.approach.name(),
+        spec.index
+    )
+}
+
+/// Writes an episode's packets as an SSL log and its decisions as CSV.
+fn write_recording(
+    dir: &Path,
+    spec: &EpisodeSpec,
+    recording: &Recording<RobotDecision>,
+) -> anyhow::Result<()> {
+    let stem = episode_name(spec);
+    let log_path = dir.join(format!("{stem}.log"));
+    let file = File::create(&log_path).with_context(|| format!("creating {}", log_path.display()))?;
+    let mut log = LogWriter::new(BufWriter::new(file), WriteOptions::default())?;
+    for packet in &recording.packets {
+        let (kind, bytes) = match packet {
+            SimPacket::Vision { packet, .. } => (type_id::VISION_2014, packet.encode_to_vec()),
+            SimPacket::Referee { packet, .. } => (type_id::REFEREE, packet.encode_to_vec()),
+        };
+        log.write_record(packet.receive_ns(), kind, &bytes)?;
+    }
+    log.finish()?.flush()?;
+    let csv_path = dir.join(format!("{stem}.decisions.csv"));
+    let file = File::create(&csv_path).with_context(|| format!("creating {}", csv_path.display()))?;
+    write_decisions(&mut BufWriter::new(file), &recording.decisions)
+        .with_context(|| format!("writing {}", csv_path.display()))
+}
+
+fn write_decisions(out: &mut dyn io::Write, decisions: &[Timed<RobotDecision>]) -> io::Result<()> {
+    writeln!(out, "{}", RobotDecision::CSV_HEADER)?;
+    for d in decisions {
+        writeln!(out, "{:.4},{}", d.t_s, d.decision.csv_fields())?;
+    }
+    out.flush()
+}
+
+fn write_episodes(path: &Path, results: &[EpisodeResult]) -> anyhow::Result<()> {
+    let file = File::create(path).with_context(|| format!("creating {}", path.display()))?;
+    let mut out = BufWriter::new(file);
+    writeln!(out, "episode,seed,outcome,steal,duration_s,kicks")?;
+    for r in results {
+        writeln!(
+            out,
+            "{},{},{},{},{:.4},{}",
+            episode_name(&r.spec),
+            r.spec.seed,
+            serde_json::to_value(r.outcome)?.as_str().unwrap_or("?"),
+            r.outcome.is_steal(),
+            r.duration_s,
+            r.kicks
+        )?;
+    }
+    out.flush()?;
+    Ok(())
+}
+
+fn progress_bar(visible: bool, total: u64) -> ProgressBar {
+    if !visible {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::new(total);
+    bar.set_draw_target(ProgressDrawTarget::stderr());
+    let style = ProgressStyle::with_template(
+        "{prefix:.bold} [{bar:30}] {pos}/{len} episodes ({per_sec}, {eta} left)",
+    )
+    .unwrap_or_else(|_| ProgressStyle::default_bar())
+    .progress_chars("=> ");
+    bar.set_style(style);
+    bar.set_prefix("simulate");
+    bar
+}
+
+pub(super) fn run(context: &Context, args: &SimulateArgs) -> anyhow::Result<Outcome> {
+    if args.episodes == 0 {
+        bail!("--episodes must be at least 1");
+    }
+    let experiments = match args.experiment {
+        Which::Exp1 => vec![Experiment::Exp1],
+        Which::Exp2 => vec![Experiment::Exp2],
+        Which::Table4 => vec![Experiment::Table4],
+        Which::All => vec![Experiment::Exp1, Experiment::Exp2, Experiment::Table4],
+    };
+    let opponents: Vec<Opponent> = args.opponent.iter().map(|o| o.opponent()).collect();
+    let cells: Vec<_> = experiments
+        .into_iter()
+        .flat_map(scenario::cells)
+        .filter(|c| opponents.is_empty() || opponents.contains(&c.opponent))
+        .collect();
+    if cells.is_empty() {
+        bail!("no cell of the chosen experiment has the chosen opponent");
+    }
+    let mut approaches: Vec<Approach> = args.approach.iter().map(|a| a.approach()).collect();
+    if approaches.is_empty() {
+        approaches = Approach::ALL.to_vec();
+    }
+    approaches.sort();
+    approaches.dedup();
+    if let Some(dir) = &args.record {
+        fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    }
+    let params = context.config.sim.clone();
+    // The executor decides with the configured labeller thresholds (P, A, E, δ).
+    let executor = ExecutorParams {
+        labels: context.config.labels.clone(),
+        ..ExecutorParams::default()
+    };
+    let specs = episode_specs(&cells, &approaches, args.episodes, args.seed);
+    let bar = progress_bar(context.progress_visible, specs.len() as u64);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(args.threads.unwrap_or(0))
+        .build()
+        .context("starting the worker threads")?;
+    let record_dir = args.record.as_deref();
+    let failures = std::sync::Mutex::new(Vec::new());
+    let results = pool.install(|| {
+        run_all(
+            &specs,
+            |spec| {
+                let (result, recording) =
+                    run_one(&params, &executor, spec, args.perfect_vision, record_dir.is_some());
+                if let (Some(dir), Some(recording)) = (record_dir, recording) {
+                    if let Err(error) = write_recording(dir, spec, &recording) {
+                        failures.lock().expect("no panics while held").push(error);
+                    }
+                }
+                result
+            },
+            &|| bar.inc(1),
+        )
+    });
+    bar.finish_and_clear();
+    if let Some(error) = failures.into_inner().expect("no panics while held").into_iter().next() {
+        return Err(error.context("writing the recordings"));
+    }
+    if let Some(dir) = record_dir {
+        write_episodes(&dir.join("episodes.csv"), &results)?;
+    }
+    let rows = summarise(&results);
+    match &args.output {
+        Some(path) => {
+            let file = File::create(path).with_context(|| format!("creating {}", path.display()))?;
+            let mut out = BufWriter::new(file);
+            write_rows(&mut out, args.format, &rows)?;
+            out.flush()?;
+        }
+        None => {
+            let stdout = io::stdout();
+            let mut out = stdout.lock();
+            if let Err(error) = write_rows(&mut out, args.format, &rows) {
+                if error.kind() != io::ErrorKind::BrokenPipe {
+                    return Err(error.into());
+                }
+            }
+        }
+    }
+    if !context.quiet {
+        eprintln!(
+            "simulated {} episodes ({} cells × {} approaches × {}), seed {}{}",
+            results.len(),
+            cells.len(),
+            approaches.len(),
+            args.episodes,
+            args.seed,
+            if args.perfect_vision { ", perfect vision" } else { "" }
+        );
+    }
+    Ok(Outcome::Success)
+}

@@ -1,0 +1,204 @@
+//! One episode, lock-step: every 1/60 s the simulator renders its vision packets, a
+//! [`Perception`] turns them into the frame the robots see (the world model's `FrameBuilder`
+//! in the CLI, so the executor sees what it would see on a real field), a [`Policy`] answers
+//! with one command per robot, the physics advances one frame, and the [`Judge`] decides the
+//! episode on the true state.
+//!
+//! Everything random is drawn from seeds derived from the episode's seed, so an episode is a
+//! pure function of its [`EpisodeSpec`]: the same on any thread, in any order.
+
+use serde::Serialize;
+
+use super::judge::{Judge, Outcome};
+use super::params::SimParams;
+use super::physics::Simulator;
+use super::scenario::{self, Approach, Cell, Layout};
+use super::vision::{Renderer, SimPacket, running_referee};
+use crate::executor::RobotCommand;
+use crate::world::{Division, Frame, LiveFrames, SourceChoice, WorldConfig};
+
+/// Time (s) before the episode's clock starts, with every robot standing still, so the world
+/// model has its geometry and its filters have settled. 0.5: the ball and robot filters
+/// converge within a few frames; the geometry comes with the first packet.
+pub const WARMUP_S: f64 = 0.5;
+
+/// Turns the simulator's packets into the frame the robots see.
+pub trait Perception {
+    /// Takes one frame's packets (and the true state, which a perfect perception returns);
+    /// answers with the newest frame it can build, if any.
+    fn perceive(&mut self, packets: &[SimPacket], truth: &Frame) -> Option<Frame>;
+}
+
+/// Sees the true state at once: no vision, no filter, no latency.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct PerfectPerception;
+
+impl Perception for PerfectPerception {
+    fn perceive(&mut self, _packets: &[SimPacket], truth: &Frame) -> Option<Frame> {
+        Some(truth.clone())
+    }
+}
+
+/// Vision through the world model, as from a log: the rendered packets go through
+/// [`LiveFrames`] (the `FrameBuilder`), so the robots see noise, filters and latency.
+#[derive(Debug)]
+pub struct VisionPerception {
+    frames: LiveFrames,
+}
+
+impl VisionPerception {
+    pub fn new(config: WorldConfig) -> Self {
+        VisionPerception {
+            frames: LiveFrames::new(config),
+        }
+    }
+
+    /// The world model as the robots use it online: vision only, no reorder wait (the
+    /// simulator sends in capture order) and a robot fit window of ±2 frames (±33 ms, about the
+    /// 35 ms vision delay of the league's realistic simulator presets; the offline default of
+    /// ±100 ms smooths more but would add 100 ms of latency to control).
+    pub fn online_config() -> WorldConfig {
+        let mut config = WorldConfig {
+            source: SourceChoice::Vision,
+            reorder_window_s: 0.0,
+            ..WorldConfig::default()
+        };
+        config.robot.fit_half_window_s = 2.0 / 60.0;
+        config
+    }
+}
+
+impl Perception for VisionPerception {
+    fn perceive(&mut self, packets: &[SimPacket], _truth: &Frame) -> Option<Frame> {
+        for packet in packets {
+            match packet {
+                SimPacket::Vision { receive_ns, packet } => {
+                    self.frames.push_vision(*receive_ns, packet);
+                }
+                SimPacket::Referee { receive_ns, packet } => {
+                    self.frames.push_referee(*receive_ns, packet);
+                }
+            }
+        }
+        self.frames.newest_frame()
+    }
+}
+
+/// The robots' brains for one episode.
+pub trait Policy {
+    /// What the policy records about its choices (e.g. the skill per robot).
+    type Decision: Clone + std::fmt::Debug + Serialize;
+
+    /// Commands for `frame` at episode time `now_s`; decisions worth recording go to
+    /// `decisions`.
+    fn act(
+        &mut self,
+        frame: &Frame,
+        now_s: f64,
+        commands: &mut Vec<RobotCommand>,
+        decisions: &mut Vec<Self::Decision>,
+    );
+}
+
+/// One episode to run.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct EpisodeSpec {
+    pub cell: Cell,
+    pub approach: Approach,
+    /// Index of the episode within its cell and approach.
+    pub index: u32,
+    /// The episode's own seed (derived from the run's seed, the cell, the approach and the
+    /// index).
+    pub seed: u64,
+}
+
+/// How an episode went.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct EpisodeResult {
+    pub spec: EpisodeSpec,
+    pub outcome: Outcome,
+    /// Episode time (s) at the decision.
+    pub duration_s: f64,
+    /// Kicks fired by any robot.
+    pub kicks: u64,
+}
+
+/// A decision with its episode time.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Timed<D> {
+    pub t_s: f64,
+    #[serde(flatten)]
+    pub decision: D,
+}
+
+/// Everything an episode sent and decided, for `--record`.
+#[derive(Clone, Debug, Default)]
+pub struct Recording<D> {
+    pub packets: Vec<SimPacket>,
+    pub decisions: Vec<Timed<D>>,
+}
+
+/// SplitMix64: a well-mixed 64-bit value from any input (Steele, Lea & Flood 2014), used to
+/// derive independent seeds.
+pub fn mix(mut z: u64) -> u64 {
+    z = z.wrapping_add(0x9e37_79b9_7f4a_7c15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
+}
+
+/// Runs one episode. With `record`, also returns every packet and decision.
+pub fn run_episode<P: Policy, V: Perception>(
+    params: &SimParams,
+    spec: &EpisodeSpec,
+    policy: &mut P,
+    perception: &mut V,
+    record: bool,
+) -> (EpisodeResult, Option<Recording<P::Decision>>) {
+    let geometry = Division::B.geometry();
+    let mut sim = Simulator::new(params.clone(), geometry, mix(spec.seed ^ 1));
+    let layout = Layout {
+        center_to_dribbler_m: params.robot.center_to_dribbler_m,
+        ball_radius_m: params.ball.radius_m,
+    };
+    sim.apply(&scenario::setup(&spec.cell, &layout, mix(spec.seed ^ 2)));
+    let mut renderer = Renderer::new(params, mix(spec.seed ^ 3));
+    let referee = running_referee();
+    let mut judge = Judge::new();
+    let mut recording = record.then(Recording::default);
+    let mut packets = Vec::new();
+    let mut commands = Vec::new();
+    let mut decisions = Vec::new();
+    let start_s = WARMUP_S;
+    loop {
+        let truth = sim.truth_frame(&referee);
+        packets.clear();
+        renderer.render(&truth, &mut packets);
+        let seen = perception.perceive(&packets, &truth);
+        let now_s = truth.t_s - start_s;
+        commands.clear();
+        decisions.clear();
+        if now_s >= 0.0 {
+            if let Some(outcome) = judge.observe(&truth) {
+                let result = EpisodeResult {
+                    spec: *spec,
+                    outcome,
+                    duration_s: now_s,
+                    kicks: sim.stats().kicks,
+                };
+                return (result, recording);
+            }
+            if let Some(frame) = &seen {
+                policy.act(frame, now_s, &mut commands, &mut decisions);
+            }
+        }
+        if let Some(rec) = &mut recording {
+            rec.packets.extend(packets.iter().cloned());
+            rec.decisions.extend(decisions.iter().map(|d| Timed {
+                t_s: now_s,
+                decision: d.clone(),
+            }));
+        }
+        sim.step_frame(&commands);
+    }
+}

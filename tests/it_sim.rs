@@ -1,0 +1,117 @@
+//! The embedded simulator end to end: a handful of episodes through the CLI (CI runs these),
+//! determinism on one and two threads, and recordings that the rest of the tool reads.
+
+use std::fs;
+
+use crate::common::{code, run};
+
+/// A small run: EXP2, both opponents' first cells, two approaches, 2 episodes each.
+fn small_run(threads: &str, record: Option<&str>) -> String {
+    let mut args = vec![
+        "--quiet",
+        "simulate",
+        "exp2",
+        "--episodes",
+        "2",
+        "--seed",
+        "7",
+        "--approach",
+        "D-M",
+        "--approach",
+        "SDA",
+        "--format",
+        "json",
+        "--threads",
+        threads,
+    ];
+    if let Some(dir) = record {
+        args.extend(["--record", dir]);
+    }
+    let out = run(&args);
+    assert_eq!(code(&out), 0, "{}", String::from_utf8_lossy(&out.stderr));
+    String::from_utf8(out.stdout).unwrap()
+}
+
+#[test]
+fn a_few_episodes_give_the_rows_the_issue_asks_for() {
+    let json = small_run("2", None);
+    let rows: serde_json::Value = serde_json::from_str(&json).unwrap();
+    let rows = rows.as_array().unwrap();
+    // EXP2 has three cells; two approaches each.
+    assert_eq!(rows.len(), 6);
+    for row in rows {
+        assert_eq!(row["experiment"], "EXP2");
+        assert_eq!(row["episodes"], 2);
+        let (k, s) = (row["successes"].as_u64().unwrap(), row["steals"].as_u64().unwrap());
+        assert!(k + s <= 2, "{row}");
+        let (lo, hi) = (row["ci_low"].as_f64().unwrap(), row["ci_high"].as_f64().unwrap());
+        let rate = row["rate"].as_f64().unwrap();
+        assert!(lo <= rate && rate <= hi, "{row}");
+    }
+    let dm_drive = rows
+        .iter()
+        .find(|r| r["approach"] == "D-M" && r["opponent"] == "drive-to-ball")
+        .unwrap();
+    assert_eq!(dm_drive["d_t_mm"], 590);
+    assert_eq!(dm_drive["paper_successes"], 96);
+    assert_eq!(dm_drive["paper_episodes"], 100);
+    let sda = rows.iter().find(|r| r["approach"] == "SDA").unwrap();
+    assert!(sda["paper_successes"].is_null());
+}
+
+#[test]
+fn results_and_recordings_are_identical_on_one_and_two_threads() {
+    let dir = tempfile::tempdir().unwrap();
+    let one = dir.path().join("one");
+    let two = dir.path().join("two");
+    let a = small_run("1", Some(one.to_str().unwrap()));
+    let b = small_run("2", Some(two.to_str().unwrap()));
+    assert_eq!(a, b);
+    let mut names: Vec<_> = fs::read_dir(&one)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    names.sort();
+    // 12 episodes: a log and a decisions table each, and the episode list.
+    assert_eq!(names.len(), 12 * 2 + 1);
+    for name in names {
+        let x = fs::read(one.join(&name)).unwrap();
+        let y = fs::read(two.join(&name)).unwrap();
+        assert!(x == y, "{name:?} differs between 1 and 2 threads");
+    }
+}
+
+#[test]
+fn a_recorded_episode_reads_back_as_a_log() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = run(&[
+        "--quiet",
+        "simulate",
+        "table4",
+        "--episodes",
+        "1",
+        "--approach",
+        "D-M",
+        "--record",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert_eq!(code(&out), 0, "{}", String::from_utf8_lossy(&out.stderr));
+    let log = dir.path().join("table4_clear-ball_355mm_D-M_0000.log");
+    let info = run(&["info", "--format", "json", log.to_str().unwrap()]);
+    assert_eq!(code(&info), 0, "{}", String::from_utf8_lossy(&info.stderr));
+    let text = String::from_utf8_lossy(&info.stdout);
+    assert!(text.contains("vision_2014") && text.contains("referee"), "{text}");
+    let decisions =
+        fs::read_to_string(dir.path().join("table4_clear-ball_355mm_D-M_0000.decisions.csv"))
+            .unwrap();
+    let mut lines = decisions.lines();
+    assert_eq!(
+        lines.next(),
+        Some("t_s,team,robot_id,skill,evaluation,aligned,threat,progress")
+    );
+    let first = lines.next().expect("ρ decided at least once");
+    assert!(first.contains(",blue,0,D-M,"), "{first}");
+    let episodes = fs::read_to_string(dir.path().join("episodes.csv")).unwrap();
+    assert!(episodes.starts_with("episode,seed,outcome,steal,duration_s,kicks\n"));
+    assert_eq!(episodes.lines().count(), 2);
+}
