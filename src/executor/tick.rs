@@ -33,6 +33,8 @@ pub struct Executor {
     /// Since when an opponent has been on the ball as well.
     contested_since_s: Option<f64>,
     obstacles: Vec<Obstacle>,
+    /// Run this skill whatever the SDA picks (the paper's single-approach experiments, §4.2).
+    only: Option<Skill>,
 }
 
 impl Executor {
@@ -48,7 +50,16 @@ impl Executor {
             kicked: None,
             contested_since_s: None,
             obstacles: Vec::new(),
+            only: None,
         }
+    }
+
+    /// The executor running `only` (when given) instead of the SDA's choice except its Kick:
+    /// the paper's experiments use one approach alone, kicking once aligned (§4.2). The
+    /// decision is still computed and reported.
+    pub fn with_only(mut self, only: Option<Skill>) -> Executor {
+        self.only = only;
+        self
     }
 
     pub fn params(&self) -> &ExecutorParams {
@@ -142,13 +153,18 @@ impl Executor {
             bounds: Bounds::field(&frame.geometry, self.params.robot.radius_m),
             params: &self.params,
         };
+        // A forced approach still kicks where the SDA would (aligned, E above δ).
+        let skill = match (self.only, decision.skill) {
+            (Some(_), Skill::Kick) | (None, _) => decision.skill,
+            (Some(only), _) => only,
+        };
         let running = match &mut self.running {
-            Some(r) if r.skill() == decision.skill => r,
-            slot => slot.insert(Running::start(decision.skill, &s)),
+            Some(r) if r.skill() == skill => r,
+            slot => slot.insert(Running::start(skill, &s)),
         };
         let (command, mut progress) = running.step(&s, &mut self.planner);
         if command.kick_speed_mps > 0.0 {
-            self.armed = Some((decision.skill, now_s));
+            self.armed = Some((skill, now_s));
         }
         if progress == Progress::InProgress && self.stalemate(frame, me, ball, now_s) {
             progress = Progress::Failed(Failure::Blocked);
@@ -160,7 +176,7 @@ impl Executor {
             command,
             Status {
                 decision: Some(decision),
-                skill: Some(decision.skill),
+                skill: Some(skill),
                 progress,
             },
         )

@@ -85,11 +85,11 @@ mod tests {
     fn a_kick_adds_robot_motion_and_heading_speed() {
         let robot = RobotParams::default();
         let b = body();
-        // Ball on the bar straight ahead (+y in the field), 0.0945 m from the centre.
-        let ball = b.pos + Vector2::new(0.0, 0.073 + 0.0215 + 0.0005);
+        // Ball on the bar straight ahead (+y in the field), 0.097 m from the centre.
+        let ball = b.pos + Vector2::new(0.0, 0.075 + 0.0215 + 0.0005);
         let v = kick(&robot, 0.0215, &b, ball, 4.0, true, KickNoise::default()).unwrap();
-        // ω × r = 2 · (−0.095, 0) → x −0.19; heading (0, 1) · 4.
-        assert!((v.x - (0.5 - 2.0 * 0.095)).abs() < 1e-9, "{v:?}");
+        // ω × r = 2 · (−0.097, 0) → x −0.194; heading (0, 1) · 4.
+        assert!((v.x - (0.5 - 2.0 * 0.097)).abs() < 1e-9, "{v:?}");
         assert!((v.y - 4.0).abs() < 1e-9, "{v:?}");
     }
 
@@ -99,7 +99,7 @@ mod tests {
         let mut b = body();
         b.vel = Vector2::zeros();
         b.omega_radps = 0.0;
-        let ball = b.pos + Vector2::new(0.0, 0.095);
+        let ball = b.pos + Vector2::new(0.0, 0.097);
         let v = kick(&robot, 0.0215, &b, ball, 10.0, true, KickNoise::default()).unwrap();
         assert!((v.norm() - 6.5).abs() < 1e-9, "{v:?}");
     }
@@ -108,9 +108,9 @@ mod tests {
     fn no_kick_without_front_contact_charge_or_arming() {
         let robot = RobotParams::default();
         let b = body();
-        let beside = b.pos + Vector2::new(0.095, 0.0);
+        let beside = b.pos + Vector2::new(0.097, 0.0);
         assert!(kick(&robot, 0.0215, &b, beside, 4.0, true, KickNoise::default()).is_none());
-        let ahead = b.pos + Vector2::new(0.0, 0.095);
+        let ahead = b.pos + Vector2::new(0.0, 0.097);
         assert!(kick(&robot, 0.0215, &b, ahead, 4.0, false, KickNoise::default()).is_none());
         assert!(kick(&robot, 0.0215, &b, ahead, 0.0, true, KickNoise::default()).is_none());
     }

@@ -5,19 +5,22 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::executor::RobotSpec;
 use crate::world::BallModel;
+use crate::world::geometry::BALL_RADIUS_M;
 
 /// Robot body, drive and ball-handling constants.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct RobotParams {
-    /// Robot radius (m). 0.09: the rules' maximum (a 0.18 m wide cylinder).
+    /// Robot radius (m). Default: the executor's [`RobotSpec`] (0.09, the rules' maximum).
     pub radius_m: f64,
-    /// Centre to the flat front / dribbler bar (m). 0.073: grSim's `CenterFromKicker`, inside
-    /// the league's measured range 0.065–0.078.
+    /// Centre to the flat front / dribbler bar (m). Default: the executor's [`RobotSpec`]
+    /// (0.075, Sumatra; the league's measured range 0.065–0.078), so "ball on the dribbler"
+    /// means the same to both.
     pub center_to_dribbler_m: f64,
-    /// Width of the dribbler bar (m) the ball can sit on. 0.07: inside the ER-Force spec
-    /// range 0.05–0.088 and grSim's 80 mm kicker box less a ball radius of play.
+    /// Width of the dribbler bar (m) the ball can sit on. Default: the executor's
+    /// [`RobotSpec`] (0.07, inside the ER-Force spec range 0.05–0.088).
     pub dribbler_width_m: f64,
     /// Mass (kg). 2.3: RoboTeam's measured spec (league table 1.5–2.7; grSim 2.8, rSim 2.2).
     pub mass_kg: f64,
@@ -41,7 +44,7 @@ pub struct RobotParams {
     /// Pull of the dribbler roller on the ball toward the robot (N), the grip's preload.
     /// 0.25, from two field facts: TIGERs cap the robot's turn rate with the ball at 5–10
     /// rad/s (`executor-practice.md` §1.1), and the roller alone must supply the ball's
-    /// centripetal m·ω²·r in an in-place turn: 0.25 N loses the ball at 7.6 rad/s. With
+    /// centripetal m·ω²·r in an in-place turn: 0.25 N loses the ball at 7.5 rad/s. With
     /// μ_bar 0.8 the bar then holds 4.3 m/s² across it, the order of the 3 m/s² TIGERs allow
     /// once the ball is held (`DribbleKickSkill`).
     pub dribbler_pull_n: f64,
@@ -69,10 +72,11 @@ pub struct RobotParams {
 
 impl Default for RobotParams {
     fn default() -> Self {
+        let spec = RobotSpec::default();
         RobotParams {
-            radius_m: 0.09,
-            center_to_dribbler_m: 0.073,
-            dribbler_width_m: 0.07,
+            radius_m: spec.radius_m,
+            center_to_dribbler_m: spec.center_to_dribbler_m,
+            dribbler_width_m: spec.dribbler_width_m,
             mass_kg: 2.3,
             accel_mps2: 4.7,
             brake_mps2: 5.9,
@@ -127,7 +131,7 @@ pub struct BallParams {
 impl Default for BallParams {
     fn default() -> Self {
         BallParams {
-            radius_m: 0.0215,
+            radius_m: BALL_RADIUS_M,
             mass_kg: 0.046,
             model: BallModel {
                 acc_slide_mps2: 3.9,

@@ -79,7 +79,7 @@ fn ball_off_bar(f: &Frame, key: RobotKey) -> f64 {
     let r = f.robot(key).unwrap();
     let ball = f.ball.unwrap().pos;
     let heading = Vector2::new(r.theta_rad.cos(), r.theta_rad.sin());
-    (ball - (r.pos + heading * 0.095)).norm()
+    (ball - (r.pos + heading * 0.097)).norm()
 }
 
 #[test]
@@ -150,9 +150,9 @@ fn two_robots_driving_into_each_other_stall() {
     }
     let f = truth(&sim);
     let (b, y) = (f.robot(BLUE0).unwrap(), f.robot(YELLOW0).unwrap());
-    // Equal robots, equal finite forces: they meet front to front (2 × 73 mm apart) in the
+    // Equal robots, equal finite forces: they meet front to front (2 × 75 mm apart) in the
     // middle and stay there.
-    assert!((y.pos.x - b.pos.x - 0.146).abs() < 0.005, "{b:?} {y:?}");
+    assert!((y.pos.x - b.pos.x - 0.15).abs() < 0.005, "{b:?} {y:?}");
     assert!(b.vel.norm() < 0.05 && y.vel.norm() < 0.05, "{b:?} {y:?}");
     assert!((b.pos.x + y.pos.x).abs() < 0.02, "stalled in the middle");
 }
@@ -165,7 +165,7 @@ fn circle_keeps_ball(speed: f64, radius: f64, offset_rad: f64) -> bool {
     // turned inward by the offset; the ball on its bar.
     let theta = offset_rad;
     let start = Vector2::new(0.0, -radius);
-    let ball = start + Vector2::new(theta.cos(), theta.sin()) * 0.0950;
+    let ball = start + Vector2::new(theta.cos(), theta.sin()) * 0.097;
     place(&mut sim, ball, Vector2::zeros(), vec![robot(BLUE0, start.x, start.y, theta)]);
     let lap_s = 2.0 * std::f64::consts::PI * radius / speed;
     let frames = ((1.0 + lap_s) * 60.0) as usize;
@@ -227,10 +227,10 @@ fn facing_inward_by_eq5_keeps_the_ball_where_facing_the_tangent_loses_it() {
 #[test]
 fn turning_in_place_too_fast_throws_the_ball_off() {
     // In place, the roller's 0.25 N pull is the ball's only centripetal force: lost above
-    // ω = √(0.25 / (0.046 · 0.095)) = 7.6 rad/s.
+    // ω = √(0.25 / (0.046 · 0.097)) = 7.5 rad/s.
     let spin = |omega: f64| {
         let mut sim = quiet_sim();
-        place(&mut sim, Vector2::new(0.095, 0.0), Vector2::zeros(), vec![robot(BLUE0, 0.0, 0.0, 0.0)]);
+        place(&mut sim, Vector2::new(0.097, 0.0), Vector2::zeros(), vec![robot(BLUE0, 0.0, 0.0, 0.0)]);
         for _ in 0..120 {
             sim.step_frame(&[command(BLUE0, global(0.0, 0.0, omega), 1432.0, 0.0)]);
         }
@@ -243,7 +243,7 @@ fn turning_in_place_too_fast_throws_the_ball_off() {
 #[test]
 fn the_kicker_fires_on_front_contact_only() {
     let mut sim = quiet_sim();
-    place(&mut sim, Vector2::new(0.095, 0.0), Vector2::zeros(), vec![robot(BLUE0, 0.0, 0.0, 0.0)]);
+    place(&mut sim, Vector2::new(0.097, 0.0), Vector2::zeros(), vec![robot(BLUE0, 0.0, 0.0, 0.0)]);
     sim.step_frame(&[command(BLUE0, global(0.0, 0.0, 0.0), 0.0, 4.0)]);
     let ball = truth(&sim).ball.unwrap();
     // 4 m/s, less 4 steps of sliding friction (3.9 m/s² · 4/240 s = 0.065 m/s).
