@@ -132,10 +132,19 @@ pub struct Timed<D> {
 }
 
 /// Everything an episode sent and decided, for `--record`.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct Recording<D> {
     pub packets: Vec<SimPacket>,
     pub decisions: Vec<Timed<D>>,
+}
+
+impl<D> Recording<D> {
+    fn new() -> Self {
+        Recording {
+            packets: Vec::new(),
+            decisions: Vec::new(),
+        }
+    }
 }
 
 /// SplitMix64: a well-mixed 64-bit value from any input (Steele, Lea & Flood 2014), used to
@@ -165,7 +174,7 @@ pub fn run_episode<P: Policy, V: Perception>(
     let mut renderer = Renderer::new(params, mix(spec.seed ^ 3));
     let referee = running_referee();
     let mut judge = Judge::new();
-    let mut recording = record.then(Recording::default);
+    let mut recording = record.then(Recording::new);
     let mut packets = Vec::new();
     let mut commands = Vec::new();
     let mut decisions = Vec::new();

@@ -118,14 +118,14 @@ pub struct BallParams {
     pub radius_m: f64,
     /// Mass (kg). 0.046: the rules (a golf ball, 45.93 g); ER-Force uses the same.
     pub mass_kg: f64,
-    /// The straight two-phase model: slide 3.9 m/s², roll 0.35 m/s², switch 0.69 (ER-Force's
-    /// advertised and measured model, `simulators.md` §1.2). Published in the geometry packet,
-    /// so the world model's ball filter and the simulator agree.
-    pub model: BallModel,
     /// Below this speed (m/s) the ball stops. 0.01: ER-Force's snap-to-rest threshold.
     pub rest_speed_mps: f64,
     /// Restitution against field walls and goal walls. 0.5: `simulators.md` §5.
     pub wall_restitution: f64,
+    /// The straight two-phase model: slide 3.9 m/s², roll 0.35 m/s², switch 0.69 (ER-Force's
+    /// advertised and measured model, `simulators.md` §1.2). Published in the geometry packet,
+    /// so the world model's ball filter and the simulator agree.
+    pub model: BallModel,
 }
 
 impl Default for BallParams {
@@ -180,21 +180,21 @@ impl Default for VisionParams {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SimParams {
-    pub robot: RobotParams,
-    pub ball: BallParams,
-    pub vision: VisionParams,
     /// Physics steps per vision frame. 4: a 1/240 s step, close to ER-Force's 1/200 s Bullet
     /// sub-step and commensurate with 60 Hz vision and control.
     pub substeps: u32,
+    pub robot: RobotParams,
+    pub ball: BallParams,
+    pub vision: VisionParams,
 }
 
 impl Default for SimParams {
     fn default() -> Self {
         SimParams {
+            substeps: 4,
             robot: RobotParams::default(),
             ball: BallParams::default(),
             vision: VisionParams::default(),
-            substeps: 4,
         }
     }
 }
