@@ -48,10 +48,7 @@ fn twelve_robots() -> (Simulator, Vec<RobotCommand>) {
             });
         }
     }
-    sim.apply(&Teleport {
-        ball: None,
-        robots,
-    });
+    sim.apply(&Teleport { ball: None, robots });
     (sim, commands)
 }
 
@@ -72,13 +69,16 @@ fn bench(c: &mut Criterion) {
     let executor = ExecutorParams::default();
     let cells = scenario::cells(Experiment::Exp1);
     let specs = episode_specs(&cells[..1], &[Approach::DribblingMove], 1, 1);
-    c.bench_function("one EXP1 episode (D-M, drive to ball, 260 mm), vision", |b| {
-        b.iter(|| {
-            let mut policy = ExperimentPolicy::new(&specs[0], &executor);
-            let mut perception = VisionPerception::new(VisionPerception::online_config());
-            black_box(run_episode(&params, &specs[0], &mut policy, &mut perception, false).0)
-        })
-    });
+    c.bench_function(
+        "one EXP1 episode (D-M, drive to ball, 260 mm), vision",
+        |b| {
+            b.iter(|| {
+                let mut policy = ExperimentPolicy::new(&specs[0], &executor);
+                let mut perception = VisionPerception::new(VisionPerception::online_config());
+                black_box(run_episode(&params, &specs[0], &mut policy, &mut perception, false).0)
+            })
+        },
+    );
 }
 
 criterion_group! {

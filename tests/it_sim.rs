@@ -42,9 +42,15 @@ fn a_few_episodes_give_the_rows_the_issue_asks_for() {
     for row in rows {
         assert_eq!(row["experiment"], "EXP2");
         assert_eq!(row["episodes"], 2);
-        let (k, s) = (row["successes"].as_u64().unwrap(), row["steals"].as_u64().unwrap());
+        let (k, s) = (
+            row["successes"].as_u64().unwrap(),
+            row["steals"].as_u64().unwrap(),
+        );
         assert!(k + s <= 2, "{row}");
-        let (lo, hi) = (row["ci_low"].as_f64().unwrap(), row["ci_high"].as_f64().unwrap());
+        let (lo, hi) = (
+            row["ci_low"].as_f64().unwrap(),
+            row["ci_high"].as_f64().unwrap(),
+        );
         let rate = row["rate"].as_f64().unwrap();
         assert!(lo <= rate && rate <= hi, "{row}");
     }
@@ -100,10 +106,15 @@ fn a_recorded_episode_reads_back_as_a_log() {
     let info = run(&["info", "--format", "json", log.to_str().unwrap()]);
     assert_eq!(code(&info), 0, "{}", String::from_utf8_lossy(&info.stderr));
     let text = String::from_utf8_lossy(&info.stdout);
-    assert!(text.contains("vision_2014") && text.contains("referee"), "{text}");
-    let decisions =
-        fs::read_to_string(dir.path().join("table4_clear-ball_355mm_D-M_0000.decisions.csv"))
-            .unwrap();
+    assert!(
+        text.contains("vision_2014") && text.contains("referee"),
+        "{text}"
+    );
+    let decisions = fs::read_to_string(
+        dir.path()
+            .join("table4_clear-ball_355mm_D-M_0000.decisions.csv"),
+    )
+    .unwrap();
     let mut lines = decisions.lines();
     assert_eq!(
         lines.next(),

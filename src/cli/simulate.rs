@@ -150,7 +150,8 @@ fn write_recording(
 ) -> anyhow::Result<()> {
     let stem = episode_name(spec);
     let log_path = dir.join(format!("{stem}.log"));
-    let file = File::create(&log_path).with_context(|| format!("creating {}", log_path.display()))?;
+    let file =
+        File::create(&log_path).with_context(|| format!("creating {}", log_path.display()))?;
     let mut log = LogWriter::new(BufWriter::new(file), WriteOptions::default())?;
     for packet in &recording.packets {
         let (kind, bytes) = match packet {
@@ -161,7 +162,8 @@ fn write_recording(
     }
     log.finish()?.flush()?;
     let csv_path = dir.join(format!("{stem}.decisions.csv"));
-    let file = File::create(&csv_path).with_context(|| format!("creating {}", csv_path.display()))?;
+    let file =
+        File::create(&csv_path).with_context(|| format!("creating {}", csv_path.display()))?;
     write_decisions(&mut BufWriter::new(file), &recording.decisions)
         .with_context(|| format!("writing {}", csv_path.display()))
 }
@@ -256,8 +258,13 @@ pub(super) fn run(context: &Context, args: &SimulateArgs) -> anyhow::Result<Outc
         run_all(
             &specs,
             |spec| {
-                let (result, recording) =
-                    run_one(&params, &executor, spec, args.perfect_vision, record_dir.is_some());
+                let (result, recording) = run_one(
+                    &params,
+                    &executor,
+                    spec,
+                    args.perfect_vision,
+                    record_dir.is_some(),
+                );
                 if let (Some(dir), Some(recording)) = (record_dir, recording) {
                     if let Err(error) = write_recording(dir, spec, &recording) {
                         failures.lock().expect("no panics while held").push(error);
@@ -269,7 +276,12 @@ pub(super) fn run(context: &Context, args: &SimulateArgs) -> anyhow::Result<Outc
         )
     });
     bar.finish_and_clear();
-    if let Some(error) = failures.into_inner().expect("no panics while held").into_iter().next() {
+    if let Some(error) = failures
+        .into_inner()
+        .expect("no panics while held")
+        .into_iter()
+        .next()
+    {
         return Err(error.context("writing the recordings"));
     }
     if let Some(dir) = record_dir {
@@ -278,7 +290,8 @@ pub(super) fn run(context: &Context, args: &SimulateArgs) -> anyhow::Result<Outc
     let rows = summarise(&results);
     match &args.output {
         Some(path) => {
-            let file = File::create(path).with_context(|| format!("creating {}", path.display()))?;
+            let file =
+                File::create(path).with_context(|| format!("creating {}", path.display()))?;
             let mut out = BufWriter::new(file);
             write_rows(&mut out, args.format, &rows)?;
             out.flush()?;
@@ -301,7 +314,11 @@ pub(super) fn run(context: &Context, args: &SimulateArgs) -> anyhow::Result<Outc
             approaches.len(),
             args.episodes,
             args.seed,
-            if args.perfect_vision { ", perfect vision" } else { "" }
+            if args.perfect_vision {
+                ", perfect vision"
+            } else {
+                ""
+            }
         );
     }
     Ok(Outcome::Success)

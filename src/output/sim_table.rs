@@ -144,7 +144,11 @@ pub fn table(rows: &[Row]) -> String {
 pub fn markdown(rows: &[Row]) -> String {
     let mut out = String::new();
     for (experiment, header, body) in grid(rows) {
-        let _ = writeln!(out, "**{}** — successes/episodes [95 % interval] (paper)\n", experiment.name());
+        let _ = writeln!(
+            out,
+            "**{}** — successes/episodes [95 % interval] (paper)\n",
+            experiment.name()
+        );
         let _ = writeln!(out, "| {} |", header.join(" | "));
         let _ = writeln!(out, "|{}", "---|".repeat(header.len()));
         for line in &body {
@@ -227,7 +231,9 @@ mod tests {
         assert!(lines[0].starts_with("EXP1"));
         assert!(lines[1].contains("drive-to-ball d_T=260 mm") && lines[1].contains("d_T=360 mm"));
         assert!(lines[2].starts_with("  A-D") && lines[2].contains("1/10 [0.10, 0.90] (15/100)"));
-        assert!(lines[3].starts_with("  SDA") && lines[3].contains("(–)") && lines[3].ends_with("–"));
+        assert!(
+            lines[3].starts_with("  SDA") && lines[3].contains("(–)") && lines[3].ends_with("–")
+        );
     }
 
     #[test]
@@ -243,7 +249,12 @@ mod tests {
         let mut json = Vec::new();
         write_rows(&mut json, SimFormat::Json, &rows).unwrap();
         let value: serde_json::Value = serde_json::from_slice(&json).unwrap();
-        let fields: Vec<&str> = value[0].as_object().unwrap().keys().map(|k| k.as_str()).collect();
+        let fields: Vec<&str> = value[0]
+            .as_object()
+            .unwrap()
+            .keys()
+            .map(|k| k.as_str())
+            .collect();
         let mut expected = SIM_COLUMNS.to_vec();
         expected.sort_unstable();
         let mut fields = fields;

@@ -119,7 +119,10 @@ mod tests {
         let robot = RobotParams::default();
         // The plate pushes 0.046 · 10 = 0.46 N: N = 0.71 N, limit 0.568 N ≥ 0.46 N demanded.
         let f = force(&robot, R_B, M_B, 1.0, &resting(Vector2::new(10.0, 10.0))).unwrap();
-        assert!((f.x - 0.46).abs() < 1e-12 && (f.y - 0.46).abs() < 1e-12, "{f:?}");
+        assert!(
+            (f.x - 0.46).abs() < 1e-12 && (f.y - 0.46).abs() < 1e-12,
+            "{f:?}"
+        );
     }
 
     #[test]

@@ -135,7 +135,10 @@ mod tests {
         let cells = cells(Experiment::Exp2);
         let specs = episode_specs(&cells, &Approach::ALL, 5, 42);
         assert_eq!(specs.len(), 3 * 4 * 5);
-        assert_eq!(specs[0].seed, specs[5].seed, "A-D and D-R share episode 0's seed");
+        assert_eq!(
+            specs[0].seed, specs[5].seed,
+            "A-D and D-R share episode 0's seed"
+        );
         assert_ne!(specs[0].seed, specs[1].seed);
         assert_ne!(specs[0].seed, specs[20].seed, "another cell, another seed");
         assert_eq!(specs, episode_specs(&cells, &Approach::ALL, 5, 42));
@@ -169,6 +172,9 @@ mod tests {
         assert_eq!(row.d_t_mm, 260);
         // Wilson 7/10 at 95 % (stats::proportion's hand-checked case): 0.3968–0.8922.
         assert!((row.ci_low - 0.3968).abs() < 5e-5 && (row.ci_high - 0.8922).abs() < 5e-5);
-        assert_eq!((row.paper_successes, row.paper_episodes), (Some(35), Some(100)));
+        assert_eq!(
+            (row.paper_successes, row.paper_episodes),
+            (Some(35), Some(100))
+        );
     }
 }

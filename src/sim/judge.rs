@@ -154,10 +154,22 @@ mod tests {
     #[test]
     fn the_hold_restarts_when_the_taker_lets_go() {
         let mut judge = Judge::new();
-        assert_eq!(judge.observe(&frame(0.0, (0.0, 0.0), &[(TAKER, 0.12, 0.0)])), None);
-        assert_eq!(judge.observe(&frame(0.5, (0.0, 0.0), &[(TAKER, 0.13, 0.0)])), None);
-        assert_eq!(judge.observe(&frame(0.6, (0.0, 0.0), &[(TAKER, 0.12, 0.0)])), None);
-        assert_eq!(judge.observe(&frame(1.55, (0.0, 0.0), &[(TAKER, 0.12, 0.0)])), None);
+        assert_eq!(
+            judge.observe(&frame(0.0, (0.0, 0.0), &[(TAKER, 0.12, 0.0)])),
+            None
+        );
+        assert_eq!(
+            judge.observe(&frame(0.5, (0.0, 0.0), &[(TAKER, 0.13, 0.0)])),
+            None
+        );
+        assert_eq!(
+            judge.observe(&frame(0.6, (0.0, 0.0), &[(TAKER, 0.12, 0.0)])),
+            None
+        );
+        assert_eq!(
+            judge.observe(&frame(1.55, (0.0, 0.0), &[(TAKER, 0.12, 0.0)])),
+            None
+        );
         assert_eq!(
             judge.observe(&frame(1.6, (0.0, 0.0), &[(TAKER, 0.12, 0.0)])),
             Some(Outcome::Stolen)

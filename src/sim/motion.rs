@@ -92,7 +92,8 @@ pub fn drive(
     } else {
         accel
     };
-    let alpha = ((sp.omega_radps - omega) / dt).clamp(-robot.max_alpha_radps2, robot.max_alpha_radps2);
+    let alpha =
+        ((sp.omega_radps - omega) / dt).clamp(-robot.max_alpha_radps2, robot.max_alpha_radps2);
     (accel * robot.mass_kg, alpha * robot.inertia_kgm2())
 }
 
@@ -109,7 +110,10 @@ mod tests {
             angular_radps: 40.0,
         };
         let sp = set_point(&robot, &motion, std::f64::consts::FRAC_PI_2).unwrap();
-        assert!(sp.vel.x.abs() < 1e-12 && (sp.vel.y - 3.7).abs() < 1e-12, "{sp:?}");
+        assert!(
+            sp.vel.x.abs() < 1e-12 && (sp.vel.y - 3.7).abs() < 1e-12,
+            "{sp:?}"
+        );
         assert_eq!(sp.omega_radps, 26.2);
     }
 

@@ -9,11 +9,11 @@ use nalgebra::Vector2;
 use rand::{RngExt, SeedableRng};
 use rand_distr::StandardNormal;
 use rand_pcg::Pcg64;
+use rapier2d_f64::math::{Pose, Vector as RVec};
 use rapier2d_f64::prelude::{
     CoefficientCombineRule, ColliderBuilder, MassProperties, PhysicsWorld, RigidBodyBuilder,
     RigidBodyHandle,
 };
-use rapier2d_f64::math::{Pose, Vector as RVec};
 
 use super::ball::BallFriction;
 use super::dribbler::{self, Contact};
@@ -192,8 +192,8 @@ impl Simulator {
         let corner = (face / r).acos();
         let mut points = Vec::with_capacity(HULL_SEGMENTS + 1);
         for i in 0..=HULL_SEGMENTS {
-            let a = corner + (2.0 * std::f64::consts::PI - 2.0 * corner) * i as f64
-                / HULL_SEGMENTS as f64;
+            let a = corner
+                + (2.0 * std::f64::consts::PI - 2.0 * corner) * i as f64 / HULL_SEGMENTS as f64;
             points.push(RVec::new(r * a.cos(), r * a.sin()));
         }
         let body = RigidBodyBuilder::dynamic()
@@ -287,7 +287,8 @@ impl Simulator {
             let (ball_pos, ball_vel) = self.ball_pos_vel();
             let command = self.robots[i].command;
             // Kicker first: a kick leaves the bar at once.
-            let charged = self.time_s - self.robots[i].last_kick_s >= robot_params.kicker_recharge_s;
+            let charged =
+                self.time_s - self.robots[i].last_kick_s >= robot_params.kicker_recharge_s;
             if command.kick_speed_mps > 0.0 && charged {
                 let noise = KickNoise {
                     speed_rel: robot_params.kick_speed_noise_rel * self.normal(),
@@ -312,8 +313,7 @@ impl Simulator {
             }
             let grip = dribbler::grip(&robot_params, command.dribbler_speed_rpm);
             let r = ball_pos - body.pos;
-            let point_accel = self.robots[i].accel
-                + self.robots[i].alpha * Vector2::new(-r.y, r.x)
+            let point_accel = self.robots[i].accel + self.robots[i].alpha * Vector2::new(-r.y, r.x)
                 - body.omega_radps * body.omega_radps * r;
             let contact = Contact {
                 pos: body.to_local(ball_pos),
@@ -401,7 +401,12 @@ impl Simulator {
     }
 }
 
-fn apply_drive(world: &mut PhysicsWorld, handle: RigidBodyHandle, force: Vector2<f64>, torque: f64) {
+fn apply_drive(
+    world: &mut PhysicsWorld,
+    handle: RigidBodyHandle,
+    force: Vector2<f64>,
+    torque: f64,
+) {
     let body = &mut world.bodies[handle];
     body.add_force(rvec(force), true);
     body.add_torque(torque, true);

@@ -42,7 +42,12 @@ fn robot(key: RobotKey, x: f64, y: f64, theta: f64) -> RobotPlacement {
     }
 }
 
-fn place(sim: &mut Simulator, ball: Vector2<f64>, ball_vel: Vector2<f64>, robots: Vec<RobotPlacement>) {
+fn place(
+    sim: &mut Simulator,
+    ball: Vector2<f64>,
+    ball_vel: Vector2<f64>,
+    robots: Vec<RobotPlacement>,
+) {
     sim.apply(&Teleport {
         ball: Some(BallPlacement {
             pos: ball,
@@ -87,7 +92,12 @@ fn a_rolling_ball_stops_where_the_two_phase_model_says() {
     let mut sim = sim();
     // 2 m/s from the centre along +x, no robots: slide 2 → 1.38 m/s over 0.2687 m, roll
     // 1.9044 / 0.7 = 2.7206 m; 2.989 m in all (the last 0.01 m/s is cut: 0.1 mm).
-    place(&mut sim, Vector2::new(-2.0, 0.0), Vector2::new(2.0, 0.0), vec![]);
+    place(
+        &mut sim,
+        Vector2::new(-2.0, 0.0),
+        Vector2::new(2.0, 0.0),
+        vec![],
+    );
     for _ in 0..60 * 8 {
         sim.step_frame(&[]);
     }
@@ -101,7 +111,12 @@ fn a_rolling_ball_stops_where_the_two_phase_model_says() {
 fn a_ball_bounces_off_the_wall_with_the_walls_restitution() {
     let mut sim = sim();
     // Toward the touch-line wall at y = 3.3 (field 3 + run-off 0.3) at 1 m/s, rolling.
-    place(&mut sim, Vector2::new(0.0, 3.0), Vector2::new(0.0, 1.0), vec![]);
+    place(
+        &mut sim,
+        Vector2::new(0.0, 3.0),
+        Vector2::new(0.0, 1.0),
+        vec![],
+    );
     let mut max_back = 0.0f64;
     for _ in 0..60 {
         sim.step_frame(&[]);
@@ -117,7 +132,12 @@ fn a_ball_bounces_off_the_wall_with_the_walls_restitution() {
 #[test]
 fn a_robot_accelerates_at_its_limit_and_keeps_its_top_speed() {
     let mut sim = quiet_sim();
-    place(&mut sim, Vector2::new(3.0, 2.5), Vector2::zeros(), vec![robot(BLUE0, -3.5, 0.0, 0.0)]);
+    place(
+        &mut sim,
+        Vector2::new(3.0, 2.5),
+        Vector2::zeros(),
+        vec![robot(BLUE0, -3.5, 0.0, 0.0)],
+    );
     let go = [command(BLUE0, global(5.0, 0.0, 0.0), 0.0, 0.0)];
     for _ in 0..30 {
         sim.step_frame(&go);
@@ -139,7 +159,10 @@ fn two_robots_driving_into_each_other_stall() {
         &mut sim,
         Vector2::new(3.0, 2.5),
         Vector2::zeros(),
-        vec![robot(BLUE0, -0.3, 0.0, 0.0), robot(YELLOW0, 0.3, 0.0, std::f64::consts::PI)],
+        vec![
+            robot(BLUE0, -0.3, 0.0, 0.0),
+            robot(YELLOW0, 0.3, 0.0, std::f64::consts::PI),
+        ],
     );
     let push = [
         command(BLUE0, global(1.0, 0.0, 0.0), 0.0, 0.0),
@@ -166,7 +189,12 @@ fn circle_keeps_ball(speed: f64, radius: f64, offset_rad: f64) -> bool {
     let theta = offset_rad;
     let start = Vector2::new(0.0, -radius);
     let ball = start + Vector2::new(theta.cos(), theta.sin()) * 0.097;
-    place(&mut sim, ball, Vector2::zeros(), vec![robot(BLUE0, start.x, start.y, theta)]);
+    place(
+        &mut sim,
+        ball,
+        Vector2::zeros(),
+        vec![robot(BLUE0, start.x, start.y, theta)],
+    );
     let lap_s = 2.0 * std::f64::consts::PI * radius / speed;
     let frames = ((1.0 + lap_s) * 60.0) as usize;
     for k in 0..frames {
@@ -230,7 +258,12 @@ fn turning_in_place_too_fast_throws_the_ball_off() {
     // ω = √(0.25 / (0.046 · 0.097)) = 7.5 rad/s.
     let spin = |omega: f64| {
         let mut sim = quiet_sim();
-        place(&mut sim, Vector2::new(0.097, 0.0), Vector2::zeros(), vec![robot(BLUE0, 0.0, 0.0, 0.0)]);
+        place(
+            &mut sim,
+            Vector2::new(0.097, 0.0),
+            Vector2::zeros(),
+            vec![robot(BLUE0, 0.0, 0.0, 0.0)],
+        );
         for _ in 0..120 {
             sim.step_frame(&[command(BLUE0, global(0.0, 0.0, omega), 1432.0, 0.0)]);
         }
@@ -243,16 +276,29 @@ fn turning_in_place_too_fast_throws_the_ball_off() {
 #[test]
 fn the_kicker_fires_on_front_contact_only() {
     let mut sim = quiet_sim();
-    place(&mut sim, Vector2::new(0.097, 0.0), Vector2::zeros(), vec![robot(BLUE0, 0.0, 0.0, 0.0)]);
+    place(
+        &mut sim,
+        Vector2::new(0.097, 0.0),
+        Vector2::zeros(),
+        vec![robot(BLUE0, 0.0, 0.0, 0.0)],
+    );
     sim.step_frame(&[command(BLUE0, global(0.0, 0.0, 0.0), 0.0, 4.0)]);
     let ball = truth(&sim).ball.unwrap();
     // 4 m/s, less 4 steps of sliding friction (3.9 m/s² · 4/240 s = 0.065 m/s).
     let expected = 4.0 - 4.0 * 3.9 / 240.0;
-    assert!((ball.vel.x - expected).abs() < 1e-6 && ball.vel.y.abs() < 1e-6, "{ball:?}");
+    assert!(
+        (ball.vel.x - expected).abs() < 1e-6 && ball.vel.y.abs() < 1e-6,
+        "{ball:?}"
+    );
     assert_eq!(sim.stats().kicks, 1);
     // Ball behind the robot: an armed kicker does nothing.
     let mut sim = quiet_sim();
-    place(&mut sim, Vector2::new(-0.12, 0.0), Vector2::zeros(), vec![robot(BLUE0, 0.0, 0.0, 0.0)]);
+    place(
+        &mut sim,
+        Vector2::new(-0.12, 0.0),
+        Vector2::zeros(),
+        vec![robot(BLUE0, 0.0, 0.0, 0.0)],
+    );
     sim.step_frame(&[command(BLUE0, global(0.0, 0.0, 0.0), 0.0, 4.0)]);
     assert_eq!(sim.stats().kicks, 0);
 }

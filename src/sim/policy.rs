@@ -67,7 +67,8 @@ impl ProgressLabel {
 
 impl RobotDecision {
     /// The decisions table's columns (after the time column `t_s`).
-    pub const CSV_HEADER: &'static str = "t_s,team,robot_id,skill,evaluation,aligned,threat,progress";
+    pub const CSV_HEADER: &'static str =
+        "t_s,team,robot_id,skill,evaluation,aligned,threat,progress";
 
     /// The row's fields after the time, as CSV.
     pub fn csv_fields(&self) -> String {
@@ -77,7 +78,9 @@ impl RobotDecision {
             self.robot.team.name(),
             self.robot.id,
             self.skill.map(Skill::code).unwrap_or(""),
-            self.evaluation.map(|e| format!("{e:.4}")).unwrap_or_default(),
+            self.evaluation
+                .map(|e| format!("{e:.4}"))
+                .unwrap_or_default(),
             opt_bool(self.aligned),
             opt_bool(self.threat),
             self.progress.name()
@@ -150,7 +153,13 @@ impl Policy for ExperimentPolicy {
                 progress: ProgressLabel::of(status.progress),
             });
         }
-        commands.push(behaviour::get_open(frame, RHO2, RHO, self.area, &self.params));
+        commands.push(behaviour::get_open(
+            frame,
+            RHO2,
+            RHO,
+            self.area,
+            &self.params,
+        ));
         commands.push(match self.opponent {
             Opponent::DriveToBall => behaviour::drive_to_ball(frame, TAKER, &self.params),
             Opponent::ClearBall => behaviour::clear_ball(frame, TAKER, &self.params),

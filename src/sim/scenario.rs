@@ -298,7 +298,10 @@ mod tests {
         assert_eq!(all.len(), 9);
         for cell in &all {
             for approach in &Approach::ALL[..3] {
-                assert!(paper_figure(cell, *approach).is_some(), "{cell:?} {approach:?}");
+                assert!(
+                    paper_figure(cell, *approach).is_some(),
+                    "{cell:?} {approach:?}"
+                );
             }
             assert_eq!(paper_figure(cell, Approach::Sda), None);
         }
@@ -307,7 +310,10 @@ mod tests {
             paper_figure(&exp2_clear_690, Approach::DribblingRotate),
             Some((85, 100))
         );
-        assert_eq!(paper_figure(&all[8], Approach::DribblingMove), Some((5, 10)));
+        assert_eq!(
+            paper_figure(&all[8], Approach::DribblingMove),
+            Some((5, 10))
+        );
     }
 
     #[test]

@@ -229,8 +229,16 @@ fn referee_packet(state: &RefereeState, receive_ns: i64) -> proto::Referee {
         command: Some(state.command),
         command_counter: Some(state.command_counter),
         command_timestamp: Some((EPOCH_NS / 1000) as u64),
-        yellow: Some(team(&state.yellow_name, state.yellow_goalkeeper, state.yellow_score)),
-        blue: Some(team(&state.blue_name, state.blue_goalkeeper, state.blue_score)),
+        yellow: Some(team(
+            &state.yellow_name,
+            state.yellow_goalkeeper,
+            state.yellow_score,
+        )),
+        blue: Some(team(
+            &state.blue_name,
+            state.blue_goalkeeper,
+            state.blue_score,
+        )),
         blue_team_on_positive_half: state.positive_half.map(|t| t == Team::Blue),
         ..Default::default()
     }
