@@ -12,7 +12,9 @@ mod events;
 mod frames;
 mod info;
 mod label;
+mod live;
 mod progress;
+mod recording;
 mod report;
 mod simulate;
 
@@ -88,6 +90,11 @@ enum Command {
     /// Run the paper's passing-with-marking experiments (EXP1, EXP2, Table 4) in the embedded
     /// simulator on the executor's skills and print its Tables 2–4 beside the paper's counts.
     Simulate(simulate::SimulateArgs),
+    /// Run the executor for one robot on network vision (multicast or unicast), sending its
+    /// commands to grSim, the ER-Force simulator or a base station over the SSL simulation
+    /// protocol; optionally record everything (SSL log + MCAP with the decisions). Ctrl-C stops
+    /// cleanly. See docs/simulators.md.
+    Live(live::LiveArgs),
 }
 
 /// Options that select part of an input: by time, and MCAP channels by topic.
@@ -259,6 +266,7 @@ pub fn main() -> ExitCode {
         Command::Report(args) => report::run(&context, args),
         Command::Compare(args) => compare::run(&context, args),
         Command::Simulate(args) => simulate::run(&context, args),
+        Command::Live(args) => live::run(&context, args),
     };
     match result {
         Ok(Outcome::Success) => ExitCode::SUCCESS,
