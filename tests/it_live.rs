@@ -116,7 +116,9 @@ fn path(p: &Path) -> &str {
 /// `(jobs done, jobs failed)` from the summary line.
 fn jobs(stdout: &str) -> (u64, u64) {
     let number_before = |key: &str| -> u64 {
-        let end = stdout.find(key).unwrap_or_else(|| panic!("{key} in {stdout}"));
+        let end = stdout
+            .find(key)
+            .unwrap_or_else(|| panic!("{key} in {stdout}"));
         stdout[..end]
             .trim_end()
             .rsplit(' ')
