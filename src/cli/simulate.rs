@@ -265,10 +265,10 @@ pub(super) fn run(context: &Context, args: &SimulateArgs) -> anyhow::Result<Outc
                     args.perfect_vision,
                     record_dir.is_some(),
                 );
-                if let (Some(dir), Some(recording)) = (record_dir, recording) {
-                    if let Err(error) = write_recording(dir, spec, &recording) {
-                        failures.lock().expect("no panics while held").push(error);
-                    }
+                if let (Some(dir), Some(recording)) = (record_dir, recording)
+                    && let Err(error) = write_recording(dir, spec, &recording)
+                {
+                    failures.lock().expect("no panics while held").push(error);
                 }
                 result
             },
@@ -299,10 +299,10 @@ pub(super) fn run(context: &Context, args: &SimulateArgs) -> anyhow::Result<Outc
         None => {
             let stdout = io::stdout();
             let mut out = stdout.lock();
-            if let Err(error) = write_rows(&mut out, args.format, &rows) {
-                if error.kind() != io::ErrorKind::BrokenPipe {
-                    return Err(error.into());
-                }
+            if let Err(error) = write_rows(&mut out, args.format, &rows)
+                && error.kind() != io::ErrorKind::BrokenPipe
+            {
+                return Err(error.into());
             }
         }
     }

@@ -98,7 +98,9 @@ impl Renderer {
         let t = truth.t_s;
         let capture_s = EPOCH_NS as f64 * 1e-9 + t;
         let receive_ns = EPOCH_NS + ((t + p.processing_s) * 1e9).round() as i64;
-        let with_geometry = self.frame_number % p.geometry_every_frames.max(1) == 0;
+        let with_geometry = self
+            .frame_number
+            .is_multiple_of(p.geometry_every_frames.max(1));
         for camera in 0..2u32 {
             // Camera 0 sees x ≤ overlap/2, camera 1 sees x ≥ −overlap/2.
             let sees = |x: f64| {
@@ -159,7 +161,7 @@ impl Renderer {
             out.push(SimPacket::Vision { receive_ns, packet });
         }
         let referee_every = (p.rate_hz / REFEREE_RATE_HZ).round().max(1.0) as u32;
-        if self.frame_number % referee_every == 0 {
+        if self.frame_number.is_multiple_of(referee_every) {
             out.push(SimPacket::Referee {
                 receive_ns,
                 packet: referee_packet(&truth.referee, receive_ns),
@@ -198,7 +200,7 @@ fn geometry_packet(g: &Geometry, models: &proto::SslGeometryModels) -> proto::Ss
     proto::SslGeometryData {
         field: Some(field),
         calib,
-        models: Some(models.clone()),
+        models: Some(*models),
     }
 }
 
