@@ -26,6 +26,9 @@ mod it_labels;
 #[path = "it_sim.rs"]
 mod it_sim;
 
+#[path = "it_lab.rs"]
+mod it_lab;
+
 #[path = "it_link.rs"]
 mod it_link;
 

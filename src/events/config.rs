@@ -3,8 +3,6 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::kinematics::BallRoll;
-
 /// Thresholds of touch, kick, possession and pass detection.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -53,19 +51,47 @@ pub struct EventConfig {
     /// The shot test widens the goal mouth by this much (m) on each side. Default 0.12 (TIGERs
     /// `ShotDetection`: goal line widened by 120 mm).
     pub shot_goal_margin_m: f64,
-    /// Intended receiver: the teammate closest to the kick line among those ahead of the kicker
-    /// that can put their body on the line before the ball passes there, moving at most this
-    /// fast (m/s) … Default 3.0 (TIGERs' motion limits for an unknown team).
-    pub receiver_max_speed_mps: f64,
-    /// ... with at most this acceleration (m/s²). Default 3.0 (same source).
-    pub receiver_max_accel_mps2: f64,
-    /// Ball deceleration while sliding (m/s², positive), used to time the ball along the kick
-    /// line. Default 3.0 (TIGERs `DIV_A` straight two-phase model, acc_slide −3).
-    pub ball_slide_decel_mps2: f64,
-    /// ... while rolling. Default 0.26 (acc_roll −0.26).
-    pub ball_roll_decel_mps2: f64,
-    /// ... switching when the speed falls below this fraction of the kick speed. Default 0.64.
-    pub ball_switch_ratio: f64,
+    /// ... and a kick that would still reach the goal line faster than
+    /// [`Self::receiver_max_ball_speed_mps`] (too fast for any robot to receive, so it was
+    /// meant to score) by this much more (m) per metre from the ball to the goal line: aim
+    /// error is an angle, so the miss grows with distance. Default 0.1 (TIGERs
+    /// `OpponentPassReceiverCalc`: +0.1 m of aim allowance per metre of distance, the same
+    /// allowance [`Self::receiver_aim_slack_per_m`] gives a pass).
+    pub shot_aim_slack_per_m: f64,
+    /// The kick target (pass, shot or clear) is decided from the ball's path over this long
+    /// (s) after the kick is seen, or when the path ends sooner. Default 0.15: long enough for
+    /// a line fit through 9 frames at 60 Hz to average out 2–3 mm of vision noise (TIGERs'
+    /// kick fit works on 5 frames, `KickDetector`), short enough to decide before a receiver
+    /// moves the ball (TIGERs `OngoingPassCalc` trusts a kick fit after 0.2 s).
+    pub kick_target_window_s: f64,
+    /// A pass is aimed at a teammate whose braking curve (where it would stop if it braked
+    /// now, at [`Self::receiver_brake_mps2`]) comes within this distance (m) of the kick line,
+    /// plus [`Self::receiver_aim_slack_per_m`] per metre from the ball. Default 0.3 (TIGERs
+    /// `OpponentPassReceiverCalc`, which infers the receiver of an opponent's pass this way).
+    pub receiver_curve_margin_m: f64,
+    /// ... and when no teammate is that close, this wider distance (m). Default 0.45 (TIGERs
+    /// `OpponentPassReceiverCalc`'s second pass, 450 mm).
+    pub receiver_curve_margin_wide_m: f64,
+    /// The allowance (m) added per metre between the ball and the teammate: aim error grows
+    /// with distance. Default 0.1 (TIGERs `OpponentPassReceiverCalc`: +0.1 m per metre of
+    /// distance to the ball).
+    pub receiver_aim_slack_per_m: f64,
+    /// The deceleration (m/s²) of a robot's braking curve. Default 3.0 (the robot model of
+    /// E(p_t), `intercept_max_accel_mps2`: TIGERs' model of an unknown team).
+    pub receiver_brake_mps2: f64,
+    /// ... and the ball must reach it no faster than this (m/s): a faster ball is no pass a
+    /// robot receives. Default 2.5 (TIGERs `PassFactory`: default maximum ball speed when
+    /// receiving the ball, 2.5 m/s).
+    pub receiver_max_ball_speed_mps: f64,
+    /// A kicked ball is not received by its own kicker within this time (s): the ball is still
+    /// leaving its dribbler. Default 0.3: a 1 m/s kick (the slowest, `kick_min_speed_mps`)
+    /// clears the 0.14 m of a robot's mouth twice over.
+    pub kicker_blind_s: f64,
+    /// A robot that touched a kicked ball received it (controls it) when the ball comes to
+    /// rest within its reach within this time (s) of the touch, or it gains the ball on its
+    /// dribbler; otherwise the touch was a deflection and the path goes on. Default 0.2
+    /// (TIGERs `BallContact`: a contact counts as recent for 0.2 s).
+    pub reception_window_s: f64,
     /// A ball slower than this (m/s) is at rest. Default 0.1 (TIGERs pass end: |v| < 0.1 m/s).
     pub ball_rest_speed_mps: f64,
     /// A kicked ball resting untouched this long (s) ends the pass as `stopped`. Default 1.5
@@ -75,6 +101,18 @@ pub struct EventConfig {
     /// closer to its dribbler by this margin (m). Default 0.01 (ER-Force `hasBall` side
     /// hysteresis: twice the position error of 5 mm).
     pub takeover_margin_m: f64,
+    /// While the possessor still holds the ball, a robot holding it better takes it only
+    /// after holding it this long (s). Default 1.0 (paper §4.2: a steal is the taker having
+    /// the ball within a robot radius plus a ball radius for at least 1 second, which ends
+    /// stalemates of two robots driving into the ball).
+    pub steal_hold_s: f64,
+    /// A possessor that is farther than this (m) from the ball, nobody else having taken it, no
+    /// longer controls it (`lost`). Default 1.0: an align-non-dribbling robot lines up about a
+    /// robot radius behind the ball (paper §3.2: at p_b + r_ρ·(p_b − p_t)/|p_b − p_t|) and
+    /// circles it a little farther out; 1 m is several times that, and twice the 0.5 m the
+    /// rules make opponents keep from the ball at free kicks, so circling or waiting beside the
+    /// ball keeps it.
+    pub lost_distance_m: f64,
     /// Team possession (CMDragons TDP lineage, TIGERs `BallPossessionCalc`): a team is near
     /// when its closest robot is within `robot radius + ball radius + team_near_gap_m`.
     /// Default 0.04.
@@ -85,17 +123,6 @@ pub struct EventConfig {
     pub team_near_time_s: f64,
     /// Both teams far this long (s) gives nobody the ball. Default 1.5.
     pub team_far_time_s: f64,
-}
-
-impl EventConfig {
-    /// The ball model these settings describe.
-    pub fn ball_roll(&self) -> BallRoll {
-        BallRoll {
-            slide_decel_mps2: self.ball_slide_decel_mps2,
-            roll_decel_mps2: self.ball_roll_decel_mps2,
-            switch_ratio: self.ball_switch_ratio,
-        }
-    }
 }
 
 impl Default for EventConfig {
@@ -115,14 +142,20 @@ impl Default for EventConfig {
             kick_refractory_s: 0.1,
             chip_height_m: 0.15,
             shot_goal_margin_m: 0.12,
-            receiver_max_speed_mps: 3.0,
-            receiver_max_accel_mps2: 3.0,
-            ball_slide_decel_mps2: 3.0,
-            ball_roll_decel_mps2: 0.26,
-            ball_switch_ratio: 0.64,
+            shot_aim_slack_per_m: 0.1,
+            kick_target_window_s: 0.15,
+            receiver_curve_margin_m: 0.3,
+            receiver_curve_margin_wide_m: 0.45,
+            receiver_aim_slack_per_m: 0.1,
+            receiver_brake_mps2: 3.0,
+            receiver_max_ball_speed_mps: 2.5,
+            kicker_blind_s: 0.3,
+            reception_window_s: 0.2,
             ball_rest_speed_mps: 0.1,
             rest_timeout_s: 1.5,
             takeover_margin_m: 0.01,
+            steal_hold_s: 1.0,
+            lost_distance_m: 1.0,
             team_near_gap_m: 0.04,
             team_far_gap_m: 0.08,
             team_near_time_s: 0.1,
