@@ -109,12 +109,13 @@ impl Simulator {
             .restitution_combine_rule(CoefficientCombineRule::Multiply);
         let (ball, _) = world.insert(ball_body, ball_collider);
         add_walls(&mut world, &geometry, ball_params.wall_restitution);
+        let ball_friction = BallFriction::launched(ball_params, 0.0);
         Simulator {
             params,
             geometry,
             world,
             ball,
-            ball_friction: BallFriction::launched(0.0),
+            ball_friction,
             robots: Vec::new(),
             rng: Pcg64::seed_from_u64(seed),
             time_s: 0.0,
@@ -146,7 +147,7 @@ impl Simulator {
             let body = &mut self.world.bodies[self.ball];
             body.set_translation(rvec(ball.pos), true);
             body.set_linvel(rvec(ball.vel), true);
-            self.ball_friction = BallFriction::launched(ball.vel.norm());
+            self.ball_friction = BallFriction::launched(&self.params.ball, ball.vel.norm());
         }
         for placement in &teleport.robots {
             let index = self.robots.binary_search_by(|r| r.key.cmp(&placement.key));
@@ -274,6 +275,7 @@ impl Simulator {
         let ball_radius = self.params.ball.radius_m;
         let ball_mass = self.params.ball.mass_kg;
         let mut before = Vec::with_capacity(self.robots.len());
+        let mut held = false;
         for i in 0..self.robots.len() {
             let body = self.body(self.robots[i].body);
             before.push(body);
@@ -304,7 +306,7 @@ impl Simulator {
                     noise,
                 ) {
                     self.world.bodies[self.ball].set_linvel(rvec(v), true);
-                    self.ball_friction = BallFriction::launched(v.norm());
+                    self.ball_friction = BallFriction::launched(&self.params.ball, v.norm());
                     self.robots[i].last_kick_s = self.time_s;
                     self.stats.kicks += 1;
                     apply_drive(&mut self.world, self.robots[i].body, force, torque);
@@ -324,6 +326,7 @@ impl Simulator {
                 dribbler::force(&robot_params, ball_radius, ball_mass, grip, &contact)
             {
                 let f = body.to_field(local);
+                held = true;
                 self.world.bodies[self.ball].add_force(rvec(f), true);
                 // The reaction acts on the robot at the ball.
                 force -= f;
@@ -342,7 +345,7 @@ impl Simulator {
         let ball = &mut self.world.bodies[self.ball];
         let vel = self
             .ball_friction
-            .apply(&self.params.ball, nvec(ball.linvel()), dt);
+            .apply(&self.params.ball, nvec(ball.linvel()), dt, held);
         ball.set_linvel(rvec(vel), true);
         ball.reset_forces(false);
         self.time_s += dt;

@@ -88,7 +88,6 @@ fn ball_off_bar(f: &Frame, key: RobotKey) -> f64 {
 }
 
 #[test]
-#[ignore = "fails on the engine: the ball stops at x = 0.944 m, 45 mm short of the two-phase model's 0.989 m (ball.rs's own integration of the model passes); cause not found yet"]
 fn a_rolling_ball_stops_where_the_two_phase_model_says() {
     let mut sim = sim();
     // 2 m/s from the centre along +x, no robots: slide 2 → 1.38 m/s over 0.2687 m, roll
@@ -109,7 +108,6 @@ fn a_rolling_ball_stops_where_the_two_phase_model_says() {
 }
 
 #[test]
-#[ignore = "fails on the engine: rebound 0.273 m/s against 0.287 by hand (tolerance 0.01), likely the same extra deceleration as the rolling-ball test; not investigated yet"]
 fn a_ball_bounces_off_the_wall_with_the_walls_restitution() {
     let mut sim = sim();
     // Toward the touch-line wall at y = 3.3 (field 3 + run-off 0.3) at 1 m/s, rolling.
@@ -255,7 +253,6 @@ fn facing_inward_by_eq5_keeps_the_ball_where_facing_the_tangent_loses_it() {
 }
 
 #[test]
-#[ignore = "fails: at 5 rad/s in place the ball is already off the bar after 2 s, below the 7.5 rad/s the roller's pull should hold; not investigated yet"]
 fn turning_in_place_too_fast_throws_the_ball_off() {
     // In place, the roller's 0.25 N pull is the ball's only centripetal force: lost above
     // ω = √(0.25 / (0.046 · 0.097)) = 7.5 rad/s.
@@ -327,3 +324,4 @@ fn the_same_seed_gives_bit_identical_states() {
     assert_eq!(run(5), run(5));
     assert_ne!(run(5), run(6));
 }
+
