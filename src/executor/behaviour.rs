@@ -66,9 +66,12 @@ pub fn clear_ball(frame: &Frame, robot: RobotKey, params: &ExecutorParams) -> Ro
     }
 }
 
-/// The spot in `area` where a pass from `passer` to `robot` is evaluated best: the highest
-/// E(p_t) on a grid over the area, unless it beats the robot's own spot (clamped into the
-/// area) by less than the hysteresis.
+/// The spot in `area` where a pass from `passer` to `robot` is evaluated best: the robot's own
+/// spot (clamped into the area) unless a grid point beats it by more than the hysteresis;
+/// then, of the grid points within the hysteresis of the best E, the nearest to the robot.
+/// Nearest among near-equals keeps the choice still from frame to frame: with the best two
+/// spots mirror images of each other (a marker on the pass line), "the highest E" alone flips
+/// between them with the noise and the receiver never leaves its marked spot.
 pub fn open_spot(
     frame: &Frame,
     robot: RobotKey,
@@ -82,21 +85,26 @@ pub fn open_spot(
     let e_here = evaluate_pass(frame, passer, here, config);
     let n = params.team.open_samples_per_axis.max(2);
     let span = area.max - area.min;
-    let mut best = (here, e_here + params.team.open_hysteresis);
-    for i in 0..n {
-        for j in 0..n {
+    let grid: Vec<(Vector2<f64>, f64)> = (0..n)
+        .flat_map(|i| (0..n).map(move |j| (i, j)))
+        .map(|(i, j)| {
             let spot = area.min
                 + Vector2::new(
                     span.x * i as f64 / (n - 1) as f64,
                     span.y * j as f64 / (n - 1) as f64,
                 );
-            let e = evaluate_pass(frame, passer, spot, config);
-            if e > best.1 {
-                best = (spot, e);
-            }
-        }
+            (spot, evaluate_pass(frame, passer, spot, config))
+        })
+        .collect();
+    let best = grid.iter().map(|&(_, e)| e).fold(f64::NEG_INFINITY, f64::max);
+    let hysteresis = params.team.open_hysteresis;
+    if best <= e_here + hysteresis {
+        return Some(here);
     }
-    Some(best.0)
+    grid.iter()
+        .filter(|&&(_, e)| e >= best - hysteresis)
+        .map(|&(spot, _)| spot)
+        .min_by(|a, b| (a - me.pos).norm().total_cmp(&(b - me.pos).norm()))
 }
 
 /// *Get open*: drive to [`open_spot`], facing the ball to receive it.
@@ -208,5 +216,28 @@ mod tests {
             open_spot(&open, ME, PASSER, area, &params),
             Some(v(3.0, 0.0))
         );
+    }
+
+    #[test]
+    fn between_two_equal_open_spots_get_open_takes_the_nearer() {
+        // A marker on the pass line: the open spots left and right are mirror images, equally
+        // good. The receiver 10 mm to one side goes to that side, every frame.
+        let params = ExecutorParams::default();
+        let area = Area {
+            min: v(2.5, -1.0),
+            max: v(3.5, 1.0),
+        };
+        for side in [1.0, -1.0] {
+            let f = frame(
+                v(0.11, 0.0),
+                vec![
+                    robot(PASSER, 0.0, 0.0, 0.0),
+                    robot(ME, 3.0, 0.01 * side, std::f64::consts::PI),
+                    opponent(5, 0.6, 0.0),
+                ],
+            );
+            let spot = open_spot(&f, ME, PASSER, area, &params).unwrap();
+            assert!(spot.y * side > 0.2, "side {side}: {spot:?}");
+        }
     }
 }

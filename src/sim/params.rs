@@ -62,7 +62,8 @@ pub struct RobotParams {
     /// Standard deviation of the kick direction (rad). 0.01 (0.6°).
     pub kick_direction_noise_rad: f64,
     /// Restitution of the robot hull. 0.5: `simulators.md` §5 (0.5–0.6 against the hull).
-    /// Coefficients multiply: ball–hull 0.5, hull–hull 0.25.
+    /// Coefficients multiply: ball–hull 0.5, hull–hull 0.25. The ball's friction is 1, so it
+    /// takes the other's: ball–plate μ_bar (`dribbler_friction`), ball–hull and ball–wall 0.3.
     pub hull_restitution: f64,
     /// Restitution of the front plate. 0.15: `simulators.md` §5 (0.1–0.2 against the front).
     pub front_restitution: f64,

@@ -99,11 +99,14 @@ impl Simulator {
             .lock_rotations()
             .can_sleep(false);
         // The ball's coefficients multiply the other's: ball–X contacts take X's restitution
-        // and no friction (the ball's ground friction is the two-phase model; it slides freely
-        // along plates and walls).
+        // and X's friction (the ball's ground friction is the two-phase model, applied apart).
+        // The front plate's friction is the bar's μ_bar, so a ball squeezed between two robots
+        // is held across the bar by μ_bar times the real squeeze force, as a rubber bar holds
+        // it; with frictionless contacts any small wedge between the two fronts squirted the
+        // ball out at twice the closing speed.
         let ball_collider = ColliderBuilder::ball(ball_params.radius_m)
             .mass(ball_params.mass_kg)
-            .friction(0.0)
+            .friction(1.0)
             .friction_combine_rule(CoefficientCombineRule::Multiply)
             .restitution(1.0)
             .restitution_combine_rule(CoefficientCombineRule::Multiply);
@@ -217,7 +220,7 @@ impl Simulator {
         let plate = ColliderBuilder::cuboid(0.5 * PLATE_THICKNESS_M, half_width)
             .translation(RVec::new(face + 0.5 * PLATE_THICKNESS_M, 0.0))
             .density(0.0)
-            .friction(robot.hull_friction)
+            .friction(robot.dribbler_friction)
             .restitution(robot.front_restitution)
             .restitution_combine_rule(CoefficientCombineRule::Multiply);
         self.world
