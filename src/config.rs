@@ -49,7 +49,7 @@ impl Config {
 
 /// The source of each TOML table's struct, and the struct's name: the doc comments of its
 /// fields are the documentation `config --default` prints (one text, so the two cannot drift).
-const TABLE_SOURCES: [(&str, &str, &str); 5] = [
+const TABLE_SOURCES: [(&str, &str, &str); 10] = [
     ("world", include_str!("world/config.rs"), "WorldConfig"),
     (
         "world.ball",
@@ -63,6 +63,15 @@ const TABLE_SOURCES: [(&str, &str, &str); 5] = [
     ),
     ("events", include_str!("events/config.rs"), "EventConfig"),
     ("labels", include_str!("labels/config.rs"), "LabelConfig"),
+    ("sim", include_str!("sim/params.rs"), "SimParams"),
+    ("sim.robot", include_str!("sim/params.rs"), "RobotParams"),
+    ("sim.ball", include_str!("sim/params.rs"), "BallParams"),
+    (
+        "sim.ball.model",
+        include_str!("world/geometry.rs"),
+        "BallModel",
+    ),
+    ("sim.vision", include_str!("sim/params.rs"), "VisionParams"),
 ];
 
 /// The doc comment of each `pub` field of `pub struct NAME` in Rust `source`, in order.

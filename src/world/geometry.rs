@@ -72,11 +72,14 @@ impl Division {
 /// Decelerations are positive magnitudes here (the protocol sends them negative).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct BallModel {
-    /// Sliding deceleration (m/s²). Default 3.0 (TIGERs `DIV_A.txt`).
+    /// Sliding deceleration (m/s²). Default 3.0 where a log's geometry sends none (TIGERs
+    /// `DIV_A.txt`); the simulator's `[sim.ball.model]` defaults to 3.9 (ER-Force's model).
     pub acc_slide_mps2: f64,
-    /// Rolling deceleration (m/s²). Default 0.26 (TIGERs `DIV_A.txt`).
+    /// Rolling deceleration (m/s²). Default 0.26 where a log's geometry sends none (TIGERs
+    /// `DIV_A.txt`); the simulator's `[sim.ball.model]` defaults to 0.35 (ER-Force's model).
     pub acc_roll_mps2: f64,
-    /// Fraction of the kick speed at which sliding turns into rolling. Default 0.64.
+    /// Fraction of the kick speed at which sliding turns into rolling. Default 0.64 where a
+    /// log's geometry sends none (TIGERs); the simulator's defaults to 0.69 (ER-Force's model).
     pub k_switch: f64,
 }
 
