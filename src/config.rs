@@ -1,5 +1,5 @@
 //! [`Config`]: every threshold of the pipeline in one serde structure, with documented
-//! defaults: the world model, the event detectors and the skill labels. `--config FILE` reads
+//! defaults: the world model, the event detectors, the skill labels and the simulator. `--config FILE` reads
 //! it as TOML (any table or field may be left out); `ssl-skills config --default` prints it.
 
 use std::path::Path;
@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::events::EventConfig;
 use crate::labels::LabelConfig;
+use crate::sim::SimParams;
 use crate::world::WorldConfig;
 
 /// Every setting, by stage.
@@ -21,6 +22,8 @@ pub struct Config {
     pub events: EventConfig,
     /// Predicates, SDA and maneuver classifier (`[labels]`).
     pub labels: LabelConfig,
+    /// The embedded simulator's physical constants (`[sim]`, used by `simulate`).
+    pub sim: SimParams,
 }
 
 impl Config {
@@ -46,7 +49,7 @@ impl Config {
 
 /// The source of each TOML table's struct, and the struct's name: the doc comments of its
 /// fields are the documentation `config --default` prints (one text, so the two cannot drift).
-const TABLE_SOURCES: [(&str, &str, &str); 5] = [
+const TABLE_SOURCES: [(&str, &str, &str); 10] = [
     ("world", include_str!("world/config.rs"), "WorldConfig"),
     (
         "world.ball",
@@ -60,6 +63,15 @@ const TABLE_SOURCES: [(&str, &str, &str); 5] = [
     ),
     ("events", include_str!("events/config.rs"), "EventConfig"),
     ("labels", include_str!("labels/config.rs"), "LabelConfig"),
+    ("sim", include_str!("sim/params.rs"), "SimParams"),
+    ("sim.robot", include_str!("sim/params.rs"), "RobotParams"),
+    ("sim.ball", include_str!("sim/params.rs"), "BallParams"),
+    (
+        "sim.ball.model",
+        include_str!("world/geometry.rs"),
+        "BallModel",
+    ),
+    ("sim.vision", include_str!("sim/params.rs"), "VisionParams"),
 ];
 
 /// The doc comment of each `pub` field of `pub struct NAME` in Rust `source`, in order.

@@ -18,5 +18,6 @@ pub mod link;
 pub mod output;
 pub mod pipeline;
 pub mod proto;
+pub mod sim;
 pub mod stats;
 pub mod world;

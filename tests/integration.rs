@@ -23,6 +23,9 @@ mod it_stats;
 #[path = "it_labels.rs"]
 mod it_labels;
 
+#[path = "it_sim.rs"]
+mod it_sim;
+
 #[path = "it_lab.rs"]
 mod it_lab;
 

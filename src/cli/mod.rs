@@ -16,6 +16,7 @@ mod live;
 mod progress;
 mod recording;
 mod report;
+mod simulate;
 
 use std::io::{self, IsTerminal as _};
 use std::path::PathBuf;
@@ -86,6 +87,9 @@ enum Command {
     Events(events::EventsArgs),
     /// Print the configuration (every threshold with its default) as TOML.
     Config(config_cmd::ConfigArgs),
+    /// Run the paper's passing-with-marking experiments (EXP1, EXP2, Table 4) in the embedded
+    /// simulator on the executor's skills and print its Tables 2–4 beside the paper's counts.
+    Simulate(simulate::SimulateArgs),
     /// Run the executor for one robot on network vision (multicast or unicast), sending its
     /// commands to grSim, the ER-Force simulator or a base station over the SSL simulation
     /// protocol; optionally record everything (SSL log + MCAP with the decisions). Ctrl-C stops
@@ -254,6 +258,7 @@ pub fn main() -> ExitCode {
         Command::Label(args) => label::run(&context, args),
         Command::Report(args) => report::run(&context, args),
         Command::Compare(args) => compare::run(&context, args),
+        Command::Simulate(args) => simulate::run(&context, args),
         Command::Live(args) => live::run(&context, args),
     };
     match result {
