@@ -10,7 +10,8 @@ use nalgebra::Vector2;
 use ssl_skills::executor::{Motion, RobotCommand};
 use ssl_skills::input::Message;
 use ssl_skills::link::fake::{FakeConfig, FakeSimulator};
-use ssl_skills::link::{BallPlacement, Channel, Link, LinkConfig, RobotPlacement, Scene};
+use ssl_skills::link::{Channel, Link, LinkConfig};
+use ssl_skills::sim::scenario::{BallPlacement, RobotPlacement, Teleport};
 use ssl_skills::world::{Frame, FrameBuilder, RobotKey, SourceChoice, Team, WorldConfig};
 
 /// Any wait for something the fake sends at 60 Hz gives up after this long: far beyond the
@@ -81,15 +82,16 @@ fn vision_world() -> FrameBuilder {
 #[test]
 fn teleported_scene_comes_back_as_frames() {
     let (mut link, fake) = link_and_fake();
-    let scene = Scene {
+    let scene = Teleport {
         ball: Some(BallPlacement {
             pos: Vector2::new(1.0, -0.5),
             vel: Vector2::zeros(),
         }),
         robots: vec![RobotPlacement {
-            robot: BLUE_2,
+            key: BLUE_2,
             pos: Vector2::new(-1.0, 0.25),
             theta_rad: 0.5,
+            vel: Vector2::zeros(),
             present: true,
         }],
     };
@@ -127,12 +129,13 @@ fn teleported_scene_comes_back_as_frames() {
 #[test]
 fn resent_commands_keep_a_robot_moving_past_the_timeout() {
     let (link, fake) = link_and_fake();
-    let scene = Scene {
+    let scene = Teleport {
         ball: None,
         robots: vec![RobotPlacement {
-            robot: BLUE_2,
+            key: BLUE_2,
             pos: Vector2::zeros(),
             theta_rad: 0.0,
+            vel: Vector2::zeros(),
             present: true,
         }],
     };
@@ -176,15 +179,16 @@ fn resent_commands_keep_a_robot_moving_past_the_timeout() {
 fn dribbler_contact_comes_back_in_the_response() {
     let (link, fake) = link_and_fake();
     // The ball touching the front (grSim's 73 mm centre-to-kicker plus the 21.5 mm radius).
-    let scene = Scene {
+    let scene = Teleport {
         ball: Some(BallPlacement {
             pos: Vector2::new(0.0945, 0.0),
             vel: Vector2::zeros(),
         }),
         robots: vec![RobotPlacement {
-            robot: BLUE_2,
+            key: BLUE_2,
             pos: Vector2::zeros(),
             theta_rad: 0.0,
+            vel: Vector2::zeros(),
             present: true,
         }],
     };

@@ -29,13 +29,14 @@ use std::time::Duration;
 
 pub use config::{LinkConfig, SimulatorAddress};
 pub use control::ControlLink;
-pub use simulator::{BallPlacement, RobotPlacement, Scene, SimulatorLink, SimulatorReply};
+pub use simulator::{SimulatorLink, SimulatorReply, teleport_command};
 pub use traffic::{Channel, ChannelStats, Traffic};
 
 use crate::error::Position;
 use crate::executor::{RobotCommand, RobotFeedback};
 use crate::input::message::{DecodeError, decode_payload};
 use crate::input::{LogMessage, RecordHeaderAt};
+use crate::sim::scenario::Teleport;
 use crate::world::{RobotKey, Team};
 use receiver::ReceiveThread;
 use traffic::{Count, Counters};
@@ -203,8 +204,8 @@ impl Link {
     }
 
     /// Teleports a scene and waits up to `wait` for the simulator's answer.
-    pub fn teleport(&self, scene: &Scene, wait: Duration) -> io::Result<SimulatorReply> {
-        self.simulator.send(&scene.to_proto(), wait)
+    pub fn teleport(&self, scene: &Teleport, wait: Duration) -> io::Result<SimulatorReply> {
+        self.simulator.send(&teleport_command(scene), wait)
     }
 
     /// Sends any `SimulatorCommand` (robot specs, for example) and waits for the answer.

@@ -1,5 +1,5 @@
-//! The simulator-control port (10300): a [`Scene`] (where the ball and robots go, in SI units)
-//! becomes a `SimulatorCommand` with `teleport_ball` / `teleport_robot`; robot specs go as
+//! The simulator-control port (10300): a [`Teleport`] (where the ball and robots go, in SI
+//! units; the embedded simulator's scenarios use the same type) becomes a `SimulatorCommand` with `teleport_ball` / `teleport_robot`; robot specs go as
 //! `config.robot_specs`. The answer is a `SimulatorResponse` with errors: grSim answers every
 //! command, the ER-Force simulator only when something is wrong (`shared/simulators.md`
 //! §1.2), so silence within the wait means accepted.
@@ -10,41 +10,13 @@ use std::sync::Arc;
 use std::sync::mpsc::{SyncSender, TrySendError};
 use std::time::{Duration, Instant};
 
-use nalgebra::Vector2;
 use prost::Message as _;
 
 use super::receiver::is_timeout;
 use super::traffic::{Channel, Count, Counters, MAX_DATAGRAM, Traffic, now_ns};
 use crate::proto;
-use crate::world::{RobotKey, Team};
-
-/// Where the ball goes.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct BallPlacement {
-    /// m.
-    pub pos: Vector2<f64>,
-    /// m/s.
-    pub vel: Vector2<f64>,
-}
-
-/// Where a robot goes (or that it leaves the field).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct RobotPlacement {
-    pub robot: RobotKey,
-    /// m.
-    pub pos: Vector2<f64>,
-    /// rad.
-    pub theta_rad: f64,
-    /// `false` takes the robot off the field.
-    pub present: bool,
-}
-
-/// A scene to teleport into the simulator.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Scene {
-    pub ball: Option<BallPlacement>,
-    pub robots: Vec<RobotPlacement>,
-}
+use crate::sim::scenario::Teleport;
+use crate::world::Team;
 
 /// The protocol's team enum (`ssl_gc_common.proto`: 1 yellow, 2 blue).
 pub fn proto_team(team: Team) -> proto::Team {
@@ -54,44 +26,44 @@ pub fn proto_team(team: Team) -> proto::Team {
     }
 }
 
-impl Scene {
-    /// The `SimulatorCommand` that teleports everything named here, at rest.
-    pub fn to_proto(&self) -> proto::SimulatorCommand {
-        let teleport_ball = self.ball.map(|b| proto::TeleportBall {
-            x: Some(b.pos.x as f32),
-            y: Some(b.pos.y as f32),
-            z: Some(0.0),
-            vx: Some(b.vel.x as f32),
-            vy: Some(b.vel.y as f32),
-            vz: Some(0.0),
-            ..Default::default()
-        });
-        let teleport_robot = self
-            .robots
-            .iter()
-            .map(|r| proto::TeleportRobot {
-                id: Some(proto::RobotId {
-                    id: Some(r.robot.id),
-                    team: Some(proto_team(r.robot.team) as i32),
-                }),
-                x: Some(r.pos.x as f32),
-                y: Some(r.pos.y as f32),
-                orientation: Some(r.theta_rad as f32),
-                v_x: Some(0.0),
-                v_y: Some(0.0),
-                v_angular: Some(0.0),
-                present: Some(r.present),
-                by_force: None,
-            })
-            .collect();
-        proto::SimulatorCommand {
-            control: Some(proto::SimulatorControl {
-                teleport_ball,
-                teleport_robot,
-                simulation_speed: None,
+/// The `SimulatorCommand` that teleports everything `teleport` names (the sim's own
+/// [`Teleport`], so a scenario set up for the embedded simulator goes to an external one
+/// unchanged).
+pub fn teleport_command(teleport: &Teleport) -> proto::SimulatorCommand {
+    let teleport_ball = teleport.ball.map(|b| proto::TeleportBall {
+        x: Some(b.pos.x as f32),
+        y: Some(b.pos.y as f32),
+        z: Some(0.0),
+        vx: Some(b.vel.x as f32),
+        vy: Some(b.vel.y as f32),
+        vz: Some(0.0),
+        ..Default::default()
+    });
+    let teleport_robot = teleport
+        .robots
+        .iter()
+        .map(|r| proto::TeleportRobot {
+            id: Some(proto::RobotId {
+                id: Some(r.key.id),
+                team: Some(proto_team(r.key.team) as i32),
             }),
-            config: None,
-        }
+            x: Some(r.pos.x as f32),
+            y: Some(r.pos.y as f32),
+            orientation: Some(r.theta_rad as f32),
+            v_x: Some(r.vel.x as f32),
+            v_y: Some(r.vel.y as f32),
+            v_angular: Some(0.0),
+            present: Some(r.present),
+            by_force: None,
+        })
+        .collect();
+    proto::SimulatorCommand {
+        control: Some(proto::SimulatorControl {
+            teleport_ball,
+            teleport_robot,
+            simulation_speed: None,
+        }),
+        config: None,
     }
 }
 
@@ -203,6 +175,9 @@ impl SimulatorLink {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::sim::scenario::{BallPlacement, RobotPlacement};
+    use crate::world::RobotKey;
+    use nalgebra::Vector2;
 
     /// Hand-built from the field tables (`shared/reference/ssl-protocols.md` §2.9, §2.4):
     /// SimulatorCommand.control = 1 (len) holding SimulatorControl.teleport_robot = 2 (len)
@@ -210,19 +185,20 @@ mod tests {
     /// 4 orientation (fixed32), 5 v_x, 6 v_y, 7 v_angular, 8 present = 1}.
     #[test]
     fn a_robot_teleport_has_the_league_field_numbers() {
-        let scene = Scene {
+        let scene = Teleport {
             ball: None,
             robots: vec![RobotPlacement {
-                robot: RobotKey {
+                key: RobotKey {
                     team: Team::Blue,
                     id: 3,
                 },
                 pos: Vector2::new(1.0, -0.5),
                 theta_rad: 0.0,
+                vel: Vector2::zeros(),
                 present: true,
             }],
         };
-        let bytes = scene.to_proto().encode_to_vec();
+        let bytes = teleport_command(&scene).encode_to_vec();
         let mut robot = vec![0x0a, 0x04, 0x08, 0x03, 0x10, 0x02];
         robot.extend_from_slice(&[0x15, 0x00, 0x00, 0x80, 0x3f]); // x = 1.0f
         robot.extend_from_slice(&[0x1d, 0x00, 0x00, 0x00, 0xbf]); // y = -0.5f
@@ -240,14 +216,14 @@ mod tests {
     /// SimulatorControl.teleport_ball = 1 inside SimulatorCommand.control = 1.
     #[test]
     fn a_ball_teleport_has_the_league_field_numbers() {
-        let scene = Scene {
+        let scene = Teleport {
             ball: Some(BallPlacement {
                 pos: Vector2::new(2.0, 0.0),
                 vel: Vector2::new(0.0, 1.0),
             }),
             robots: vec![],
         };
-        let bytes = scene.to_proto().encode_to_vec();
+        let bytes = teleport_command(&scene).encode_to_vec();
         let ball: Vec<u8> = [
             [0x0d, 0x00, 0x00, 0x00, 0x40], // x = 2.0f
             [0x15, 0, 0, 0, 0],             // y
@@ -284,7 +260,10 @@ mod tests {
             sim.recv_from(&mut buf).unwrap();
         });
         let reply = link
-            .send(&Scene::default().to_proto(), Duration::from_secs(5))
+            .send(
+                &teleport_command(&Teleport::default()),
+                Duration::from_secs(5),
+            )
             .unwrap();
         assert!(reply.answered);
         assert_eq!(
@@ -292,7 +271,10 @@ mod tests {
             vec!["GRSIM_UNSUPPORTED_CONFIG: geometry".to_owned()]
         );
         let reply = link
-            .send(&Scene::default().to_proto(), Duration::from_millis(50))
+            .send(
+                &teleport_command(&Teleport::default()),
+                Duration::from_millis(50),
+            )
             .unwrap();
         assert_eq!(reply, SimulatorReply::default());
         answerer.join().unwrap();
