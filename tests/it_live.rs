@@ -40,22 +40,11 @@ fn scene() -> FakeWorld {
     world
 }
 
-/// Starts `live` against `fake`, aims the fake at the ports the child reports, and returns the
-/// child with its stderr lines.
-fn start_live(fake: &FakeSimulator, extra: &[&str]) -> (Child, mpsc::Receiver<String>) {
-    let simulator = format!("udp://{}", fake.control_addr());
+/// Starts the binary with `args` and returns it with its stderr lines and the first of them
+/// (the banner that says where it listens).
+fn spawn(args: &[&str]) -> (Child, mpsc::Receiver<String>, String) {
     let mut child = Command::new(env!("CARGO_BIN_EXE_ssl-skills"))
-        .args(["live", "--team", "blue", "--robot", "0", "--target", "goal"])
-        .args([
-            "--vision",
-            "127.0.0.1:0",
-            "--tracker",
-            "off",
-            "--referee",
-            "127.0.0.1:0",
-        ])
-        .args(["--simulator", &simulator])
-        .args(extra)
+        .args(args)
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
@@ -71,20 +60,45 @@ fn start_live(fake: &FakeSimulator, extra: &[&str]) -> (Child, mpsc::Receiver<St
     });
     let banner = rx
         .recv_timeout(Duration::from_secs(30))
-        .expect("live prints where it listens");
-    let addr_after = |key: &str| -> std::net::SocketAddr {
-        let rest = &banner[banner
-            .find(key)
-            .unwrap_or_else(|| panic!("{key} in {banner}"))
-            + key.len()..];
-        rest.split([',', ' '])
-            .next()
-            .unwrap()
-            .parse()
-            .unwrap_or_else(|e| panic!("{e}: {banner}"))
-    };
-    fake.aim(addr_after("vision "), Some(addr_after("referee ")))
-        .unwrap();
+        .expect("the binary prints where it listens");
+    (child, rx, banner)
+}
+
+/// The address after `key` in the banner.
+fn addr_after(banner: &str, key: &str) -> std::net::SocketAddr {
+    let rest = &banner[banner
+        .find(key)
+        .unwrap_or_else(|| panic!("{key} in {banner}"))
+        + key.len()..];
+    rest.split([',', ' '])
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap_or_else(|e| panic!("{e}: {banner}"))
+}
+
+/// Starts `live` against `fake`, aims the fake at the ports the child reports, and returns the
+/// child with its stderr lines.
+fn start_live(fake: &FakeSimulator, extra: &[&str]) -> (Child, mpsc::Receiver<String>) {
+    let simulator = format!("udp://{}", fake.control_addr());
+    let mut args = vec!["live", "--team", "blue", "--robot", "0", "--target", "goal"];
+    args.extend([
+        "--vision",
+        "127.0.0.1:0",
+        "--tracker",
+        "off",
+        "--referee",
+        "127.0.0.1:0",
+        "--simulator",
+        &simulator,
+    ]);
+    args.extend(extra);
+    let (child, rx, banner) = spawn(&args);
+    fake.aim(
+        addr_after(&banner, "vision "),
+        Some(addr_after(&banner, "referee ")),
+    )
+    .unwrap();
     (child, rx)
 }
 
@@ -244,4 +258,62 @@ fn ctrl_c_stops_cleanly_and_keeps_the_recording_valid() {
     );
     let info = run(&["info", path(&dir.path().join("live.mcap"))]);
     assert_eq!(code(&info), 0, "{}", text(&info.stderr));
+}
+
+#[test]
+fn simulate_runs_an_experiment_in_an_external_simulator() {
+    // One Table 4 episode on the SDA against the fake: the scene is teleported over the
+    // simulation protocol, both teams are commanded, and the episode is judged from vision.
+    let fake = FakeSimulator::start(FakeConfig::default()).unwrap();
+    let simulator = format!("udp://{}", fake.control_addr());
+    let (child, rx, banner) = spawn(&[
+        "simulate",
+        "table4",
+        "--episodes",
+        "1",
+        "--approach",
+        "SDA",
+        "--format",
+        "json",
+        "--simulator",
+        &simulator,
+        "--vision",
+        "127.0.0.1:0",
+    ]);
+    fake.aim(addr_after(&banner, "vision "), None).unwrap();
+    let (code, out) = finish(child);
+    let stderr: Vec<String> = rx.try_iter().collect();
+    assert_eq!(code, 0, "{out}\n{stderr:?}");
+    let rows: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let rows = rows.as_array().unwrap();
+    assert_eq!(rows.len(), 1, "{out}");
+    let row = &rows[0];
+    assert_eq!(row["experiment"], "TABLE4");
+    assert_eq!(row["opponent"], "clear-ball");
+    assert_eq!(row["d_t_mm"], 355);
+    assert_eq!(row["approach"], "SDA");
+    assert_eq!(row["episodes"], 1);
+    let decided = row["successes"].as_u64().unwrap() + row["steals"].as_u64().unwrap();
+    assert!(decided <= 1, "{row}");
+    assert!(
+        stderr.iter().any(|l| l.contains("not deterministic")),
+        "the run says it was in wall-clock time: {stderr:?}"
+    );
+    let stats = fake.stats();
+    assert!(stats.simulator_commands >= 1, "the scene was teleported");
+    assert!(stats.robot_controls > 0, "{stats:?}");
+    // The three robots of the scene are on the fake's field: ρ, ρ₂ and the taker.
+    for key in [
+        BLUE_0,
+        RobotKey {
+            team: Team::Blue,
+            id: 1,
+        },
+        RobotKey {
+            team: Team::Yellow,
+            id: 0,
+        },
+    ] {
+        assert!(fake.world().robot(key).is_some(), "{key:?} teleported");
+    }
 }

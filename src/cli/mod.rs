@@ -17,6 +17,7 @@ mod progress;
 mod recording;
 mod report;
 mod simulate;
+mod simulate_external;
 
 use std::io::{self, IsTerminal as _};
 use std::path::PathBuf;

@@ -13,16 +13,19 @@ use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use prost::Message as _;
 
+use super::simulate_external::{self, External};
 use super::{Context, Outcome};
 use crate::executor::ExecutorParams;
 use crate::input::log_format::type_id;
 use crate::input::{LogWriter, WriteOptions};
+use crate::link::SimulatorAddress;
+use crate::link::config::{DEFAULT_VISION, parse_listen};
 use crate::output::sim_table::{SimFormat, write_rows};
 use crate::sim::episode::{EpisodeResult, EpisodeSpec, Recording, Timed, VisionPerception};
 use crate::sim::policy::{ExperimentPolicy, RobotDecision};
 use crate::sim::scenario::{self, Approach, Experiment, Opponent};
 use crate::sim::{
-    PerfectPerception, SimPacket, SimParams, episode_specs, run_all, run_episode, summarise,
+    PerfectPerception, Row, SimPacket, SimParams, episode_specs, run_all, run_episode, summarise,
 };
 
 #[derive(Debug, Args)]
@@ -65,6 +68,19 @@ pub(super) struct SimulateArgs {
     /// model (no noise, no filter latency): separates perception from physics.
     #[arg(long)]
     perfect_vision: bool,
+    /// Run the episodes in an external simulator instead (grSim, the ER-Force simulator):
+    /// `udp://HOST[:PORT]`, PORT its control port (default 10300), robot commands to PORT+1
+    /// (blue) and PORT+2 (yellow). Episodes then run one after another in wall-clock time and
+    /// are not deterministic.
+    #[arg(long, value_name = "URL")]
+    simulator: Option<String>,
+    /// With `--simulator`: where its vision arrives, a multicast group to join or a unicast
+    /// address to bind, as `HOST:PORT` or a port alone.
+    #[arg(long, default_value = "224.5.23.2:10020", value_name = "ADDR")]
+    vision: String,
+    /// With `--simulator`: the local interface to join the vision multicast group on.
+    #[arg(long, default_value = "0.0.0.0", value_name = "IP")]
+    interface: std::net::Ipv4Addr,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -248,6 +264,17 @@ pub(super) fn run(context: &Context, args: &SimulateArgs) -> anyhow::Result<Outc
     };
     let specs = episode_specs(&cells, &approaches, args.episodes, args.seed);
     let bar = progress_bar(context.progress_visible, specs.len() as u64);
+    if let Some(url) = &args.simulator {
+        let external = external_options(args, url)?;
+        let results =
+            simulate_external::run_episodes(&external, &specs, &executor, context.quiet, &bar)?;
+        bar.finish_and_clear();
+        write_table(args, &summarise(&results), true)?;
+        if !context.quiet {
+            eprintln!("{}", simulate_external::NOTE);
+        }
+        return Ok(Outcome::Success);
+    }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(args.threads.unwrap_or(0))
         .build()
@@ -287,25 +314,7 @@ pub(super) fn run(context: &Context, args: &SimulateArgs) -> anyhow::Result<Outc
     if let Some(dir) = record_dir {
         write_episodes(&dir.join("episodes.csv"), &results)?;
     }
-    let rows = summarise(&results);
-    match &args.output {
-        Some(path) => {
-            let file =
-                File::create(path).with_context(|| format!("creating {}", path.display()))?;
-            let mut out = BufWriter::new(file);
-            write_rows(&mut out, args.format, &rows)?;
-            out.flush()?;
-        }
-        None => {
-            let stdout = io::stdout();
-            let mut out = stdout.lock();
-            if let Err(error) = write_rows(&mut out, args.format, &rows)
-                && error.kind() != io::ErrorKind::BrokenPipe
-            {
-                return Err(error.into());
-            }
-        }
-    }
+    write_table(args, &summarise(&results), false)?;
     if !context.quiet {
         eprintln!(
             "simulated {} episodes ({} cells × {} approaches × {}), seed {}{}",
@@ -322,4 +331,49 @@ pub(super) fn run(context: &Context, args: &SimulateArgs) -> anyhow::Result<Outc
         );
     }
     Ok(Outcome::Success)
+}
+
+/// The external simulator's addresses from the command line; `--record`, `--threads` and
+/// `--perfect-vision` belong to the embedded simulator.
+fn external_options(args: &SimulateArgs, url: &str) -> anyhow::Result<External> {
+    if args.record.is_some() || args.threads.is_some() || args.perfect_vision {
+        bail!(
+            "--record, --threads and --perfect-vision work with the embedded simulator only, \
+             not with --simulator"
+        );
+    }
+    Ok(External {
+        simulator: SimulatorAddress::parse(url).context("--simulator")?,
+        vision: parse_listen(&args.vision, DEFAULT_VISION).context("--vision")?,
+        interface: args.interface,
+    })
+}
+
+/// Writes the rows where `--output` says, in `--format`; for people's formats (table,
+/// markdown) with a last line saying the run was external, when it was.
+fn write_table(args: &SimulateArgs, rows: &[Row], external: bool) -> anyhow::Result<()> {
+    let note = external && matches!(args.format, SimFormat::Table | SimFormat::Markdown);
+    let write = |out: &mut dyn io::Write| -> io::Result<()> {
+        write_rows(out, args.format, rows)?;
+        if note {
+            writeln!(out, "\n{}", simulate_external::NOTE)?;
+        }
+        out.flush()
+    };
+    match &args.output {
+        Some(path) => {
+            let file =
+                File::create(path).with_context(|| format!("creating {}", path.display()))?;
+            write(&mut BufWriter::new(file))?;
+        }
+        None => {
+            let stdout = io::stdout();
+            if let Err(error) = write(&mut stdout.lock())
+                && error.kind() != io::ErrorKind::BrokenPipe
+            {
+                return Err(error.into());
+            }
+        }
+    }
+    Ok(())
 }
