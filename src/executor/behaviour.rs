@@ -96,7 +96,10 @@ pub fn open_spot(
             (spot, evaluate_pass(frame, passer, spot, config))
         })
         .collect();
-    let best = grid.iter().map(|&(_, e)| e).fold(f64::NEG_INFINITY, f64::max);
+    let best = grid
+        .iter()
+        .map(|&(_, e)| e)
+        .fold(f64::NEG_INFINITY, f64::max);
     let hysteresis = params.team.open_hysteresis;
     if best <= e_here + hysteresis {
         return Some(here);

@@ -324,4 +324,3 @@ fn the_same_seed_gives_bit_identical_states() {
     assert_eq!(run(5), run(5));
     assert_ne!(run(5), run(6));
 }
-
