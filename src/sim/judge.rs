@@ -102,35 +102,19 @@ impl Judge {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::world::{BallState, Division, RefereeState, RobotState, Team};
-    use nalgebra::Vector2;
+    use crate::events::scenes;
+    use crate::world::{Division, Team};
 
+    /// The events' test frame (robots at rest facing +x, the ball at rest) on the experiments'
+    /// Division B field.
     fn frame(t: f64, ball: (f64, f64), robots: &[(RobotKey, f64, f64)]) -> Frame {
-        let mut robots: Vec<RobotState> = robots
+        let robots = robots
             .iter()
-            .map(|&(key, x, y)| RobotState {
-                key,
-                pos: Vector2::new(x, y),
-                theta_rad: 0.0,
-                vel: Vector2::zeros(),
-                omega_radps: 0.0,
-                visible: true,
-            })
+            .map(|&(key, x, y)| scenes::robot(key, x, y, 0.0))
             .collect();
-        robots.sort_by_key(|r| r.key);
-        Frame {
-            log_time_ns: (t * 1e9) as i64,
-            t_s: t,
-            ball: Some(BallState {
-                pos: Vector2::new(ball.0, ball.1),
-                vel: Vector2::zeros(),
-                height_m: None,
-                visible: true,
-            }),
-            robots,
-            referee: RefereeState::default(),
-            geometry: Division::B.geometry(),
-        }
+        let mut frame = scenes::frame(t, (ball.0, ball.1, 0.0, 0.0), robots, true);
+        frame.geometry = Division::B.geometry();
+        frame
     }
 
     const RHO: RobotKey = RobotKey {

@@ -103,7 +103,9 @@ fn a_rolling_ball_stops_where_the_two_phase_model_says() {
     }
     let ball = truth(&sim).ball.unwrap();
     assert_eq!(ball.vel, Vector2::zeros(), "at rest after 8 s");
-    // One physics step's discretisation (2 m/s · 1/240 s ≈ 8 mm) bounds the error.
+    // The engine moves the ball by its speed at the start of each step: a · dt / 2 per unit
+    // time, 0.35 · (1/240) / 2 · 3.9 s ≈ 3 mm over the roll (the slide adds 0.2 mm); 10 mm
+    // bounds it.
     assert!((ball.pos.x - (-2.0 + 2.989)).abs() < 0.01, "{:?}", ball.pos);
 }
 
