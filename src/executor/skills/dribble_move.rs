@@ -38,6 +38,23 @@ pub fn turning_threat(s: &Situation, turn: f64) -> bool {
     })
 }
 
+/// P¹: the first point of `path` (after the start) at least `d_min` from the robot, else
+/// p_t. A plan can start with a point a few millimetres from the robot (a tree node grown next
+/// to the start that happens to see p_t past an obstacle the start only grazes); aiming at it
+/// gives a meaningless heading, and the robot turned in place toward it instead of driving.
+pub fn first_waypoint(
+    path: &[Vector2<f64>],
+    me: Vector2<f64>,
+    d_min: f64,
+    target: Vector2<f64>,
+) -> Vector2<f64> {
+    path.iter()
+        .skip(1)
+        .copied()
+        .find(|p| (p - me).norm() >= d_min)
+        .unwrap_or(target)
+}
+
 /// D-M's state.
 #[derive(Clone, Debug)]
 pub struct DribbleMove {
@@ -95,7 +112,7 @@ impl DribbleMove {
                 Progress::Failed(Failure::Blocked),
             );
         }
-        let next = path.get(1).copied().unwrap_or(s.target);
+        let next = first_waypoint(path, s.me.pos, dm.d_min_m, s.target);
         let remaining: f64 = path.windows(2).map(|w| (w[1] - w[0]).norm()).sum();
         let limits = p.dribble.limits();
         let error = wrap_angle(angle_of(next - s.me.pos) - s.me.theta_rad);
@@ -212,6 +229,21 @@ mod tests {
         // To the right: the other way.
         let (_, _, angular) = local(step(at(-90.0), vec![]).0);
         assert!(angular < 0.0);
+    }
+
+    #[test]
+    fn the_first_waypoint_skips_points_next_to_the_robot() {
+        let me = v(1.0, 1.0);
+        let target = v(3.0, 0.0);
+        // A node 3 mm from the start, then a real waypoint: P¹ is the waypoint.
+        let path = [me, v(1.003, 1.0), v(2.0, 1.5), target];
+        assert_eq!(first_waypoint(&path, me, 0.05, target), v(2.0, 1.5));
+        // Nothing beyond D_min but the start: p_t.
+        assert_eq!(
+            first_waypoint(&[me, v(1.01, 1.0)], me, 0.05, target),
+            target
+        );
+        assert_eq!(first_waypoint(&[me], me, 0.05, target), target);
     }
 
     #[test]
