@@ -264,7 +264,18 @@ fn ctrl_c_stops_cleanly_and_keeps_the_recording_valid() {
 fn simulate_runs_an_experiment_in_an_external_simulator() {
     // One Table 4 episode on the SDA against the fake: the scene is teleported over the
     // simulation protocol, both teams are commanded, and the episode is judged from vision.
-    let fake = FakeSimulator::start(FakeConfig::default()).unwrap();
+    // A robot the scene does not use stands on the field, as grSim's full teams do.
+    let spare = RobotKey {
+        team: Team::Yellow,
+        id: 5,
+    };
+    let mut world = FakeWorld::new(FakeParams::default());
+    world.place_robot(spare, Vector2::new(1.0, 1.0), 0.0);
+    let fake = FakeSimulator::start(FakeConfig {
+        world,
+        ..FakeConfig::default()
+    })
+    .unwrap();
     let simulator = format!("udp://{}", fake.control_addr());
     let (child, rx, banner) = spawn(&[
         "simulate",
@@ -316,4 +327,8 @@ fn simulate_runs_an_experiment_in_an_external_simulator() {
     ] {
         assert!(fake.world().robot(key).is_some(), "{key:?} teleported");
     }
+    assert!(
+        fake.world().robot(spare).is_none(),
+        "robots the scene does not use are taken off the field"
+    );
 }

@@ -12,15 +12,16 @@ use std::time::{Duration, Instant};
 
 use anyhow::{Context as _, Result, bail};
 use indicatif::ProgressBar;
+use nalgebra::Vector2;
 
 use crate::executor::{ExecutorParams, RobotCommand};
 use crate::link::config::DEFAULT_RESEND_HZ;
 use crate::link::{Link, LinkConfig, SimulatorAddress};
 use crate::sim::episode::{EpisodeResult, EpisodeSpec, VisionPerception, WARMUP_S, mix};
 use crate::sim::policy::ExperimentPolicy;
-use crate::sim::scenario::{self, Layout, RHO, RHO2, TAKER};
+use crate::sim::scenario::{self, Layout, RHO, RHO2, RobotPlacement, TAKER};
 use crate::sim::{Judge, Policy as _};
-use crate::world::{Frame, FrameBuilder, Team};
+use crate::world::{Frame, FrameBuilder, RobotKey, Team};
 
 /// How long the simulator may take to answer a teleport (grSim answers every command; the
 /// ER-Force simulator only when something is wrong, so silence means accepted). 0.2 s: a
@@ -30,6 +31,8 @@ const TELEPORT_WAIT: Duration = Duration::from_millis(200);
 /// `live`'s warning; a simulator that sends at 60 Hz is silent that long only when it is not
 /// sending to us at all.
 const SILENCE: Duration = Duration::from_secs(3);
+/// Robot ids a team can field: 0 to 15 (the rules; ssl-vision's patterns).
+const MAX_ROBOT_IDS: u32 = 16;
 
 /// Where the external simulator is and where its vision arrives.
 #[derive(Clone, Copy, Debug)]
@@ -98,8 +101,23 @@ fn episode(
         center_to_dribbler_m: executor.robot.center_to_dribbler_m,
         ball_radius_m: executor.robot.ball_radius_m,
     };
-    // The same start (and jitter) as the embedded runner's episode with this seed.
-    let scene = scenario::setup(&spec.cell, &layout, mix(spec.seed ^ 2));
+    // The same start (and jitter) as the embedded runner's episode with this seed, with every
+    // other robot taken off the field (grSim starts with a full team on each side).
+    let mut scene = scenario::setup(&spec.cell, &layout, mix(spec.seed ^ 2));
+    for team in [Team::Blue, Team::Yellow] {
+        for id in 0..MAX_ROBOT_IDS {
+            let key = RobotKey { team, id };
+            if scene.robots.iter().all(|r| r.key != key) {
+                scene.robots.push(RobotPlacement {
+                    key,
+                    pos: Vector2::zeros(),
+                    theta_rad: 0.0,
+                    vel: Vector2::zeros(),
+                    present: false,
+                });
+            }
+        }
+    }
     let reply = link
         .teleport(&scene, TELEPORT_WAIT)
         .with_context(|| format!("teleporting to {}", config.simulator.control))?;
