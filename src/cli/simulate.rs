@@ -253,6 +253,12 @@ pub(super) fn run(context: &Context, args: &SimulateArgs) -> anyhow::Result<Outc
     }
     approaches.sort();
     approaches.dedup();
+    // Checked before anything is created on disk.
+    let external = args
+        .simulator
+        .as_deref()
+        .map(|url| external_options(args, url))
+        .transpose()?;
     if let Some(dir) = &args.record {
         fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     }
@@ -264,13 +270,13 @@ pub(super) fn run(context: &Context, args: &SimulateArgs) -> anyhow::Result<Outc
     };
     let specs = episode_specs(&cells, &approaches, args.episodes, args.seed);
     let bar = progress_bar(context.progress_visible, specs.len() as u64);
-    if let Some(url) = &args.simulator {
-        let external = external_options(args, url)?;
+    if let Some(external) = &external {
         let results =
-            simulate_external::run_episodes(&external, &specs, &executor, context.quiet, &bar)?;
+            simulate_external::run_episodes(external, &specs, &executor, context.quiet, &bar)?;
         bar.finish_and_clear();
         write_table(args, &summarise(&results), true)?;
-        if !context.quiet {
+        // Table and markdown end with the note; CSV and JSON stay pure data.
+        if !context.quiet && !note_in_table(args.format) {
             eprintln!("{}", simulate_external::NOTE);
         }
         return Ok(Outcome::Success);
@@ -349,10 +355,15 @@ fn external_options(args: &SimulateArgs, url: &str) -> anyhow::Result<External> 
     })
 }
 
+/// Whether `format` is for people, so an external run's note ends the table itself.
+fn note_in_table(format: SimFormat) -> bool {
+    matches!(format, SimFormat::Table | SimFormat::Markdown)
+}
+
 /// Writes the rows where `--output` says, in `--format`; for people's formats (table,
 /// markdown) with a last line saying the run was external, when it was.
 fn write_table(args: &SimulateArgs, rows: &[Row], external: bool) -> anyhow::Result<()> {
-    let note = external && matches!(args.format, SimFormat::Table | SimFormat::Markdown);
+    let note = external && note_in_table(args.format);
     let write = |out: &mut dyn io::Write| -> io::Result<()> {
         write_rows(out, args.format, rows)?;
         if note {

@@ -42,9 +42,9 @@ pub const SSL_LOG_TYPE_KEY: &str = "ssl_log_type";
 ///
 /// MCAP needs random access (the summary sits at the end), and a memory map would be the cheap
 /// way to get it, but a map of a file that another process truncates or rewrites while it is
-/// read faults (SIGBUS) instead of failing, and mapping is `unsafe`. Reading the file once costs
-/// one copy at disk speed; a file cut short meanwhile is then simply a truncated MCAP (a warning
-/// and exit code 3), a rewritten one a corrupt one (CRC warnings).
+/// read faults (SIGBUS) instead of failing, and mapping needs code the crate forbids. Reading
+/// the file once costs one copy at disk speed; a file cut short meanwhile is then simply a
+/// truncated MCAP (a warning and exit code 3), a rewritten one a corrupt one (CRC warnings).
 pub fn read_file(file: &mut std::fs::File, size_hint: u64) -> std::io::Result<Vec<u8>> {
     use std::io::Read as _;
     // The size comes from the file system, not from the file's content; a file that grows
