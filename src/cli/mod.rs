@@ -5,6 +5,7 @@
 //! `--strict`, skipped data is an error instead).
 
 mod compare;
+mod completions;
 mod config_cmd;
 mod convert;
 mod dump;
@@ -24,6 +25,14 @@ use clap::{Args, Parser, Subcommand};
 use crate::error::Diagnostics;
 use crate::input::{OpenOptions, TimeWindow};
 
+/// `--version`: the crate version and the git commit it was built from (see `build.rs`).
+const VERSION: &str = concat!(
+    env!("CARGO_PKG_VERSION"),
+    " (",
+    env!("SSL_SKILLS_GIT_COMMIT"),
+    ")"
+);
+
 /// Opponent-aware ball-manipulation statistics from RoboCup SSL game logs.
 ///
 /// Reads SSL game logs (`.log`, `.log.gz`, indexed or not, truncated or not) and MCAP
@@ -33,7 +42,7 @@ use crate::input::{OpenOptions, TimeWindow};
 /// and without an opponent threatening possession. Start with `ssl-skills report LOG...`.
 /// Every subcommand streams its input in bounded memory.
 #[derive(Debug, Parser)]
-#[command(name = "ssl-skills", version, about, long_about)]
+#[command(name = "ssl-skills", version = VERSION, about, long_about)]
 pub struct Cli {
     #[command(flatten)]
     global: GlobalArgs,
@@ -84,6 +93,12 @@ enum Command {
     Events(events::EventsArgs),
     /// Print the configuration (every threshold with its default) as TOML.
     Config(config_cmd::ConfigArgs),
+    /// Print a shell completion script, e.g. `ssl-skills completions bash >
+    /// ~/.local/share/bash-completion/completions/ssl-skills`.
+    Completions(completions::CompletionsArgs),
+    /// Print the man page (roff), e.g. `ssl-skills man | man -l -`, or write one page per
+    /// command with `--dir DIR`.
+    Man(completions::ManArgs),
 }
 
 /// Options that select part of an input: by time, and MCAP channels by topic.
@@ -254,6 +269,8 @@ pub fn main() -> ExitCode {
         Command::Label(args) => label::run(&context, args),
         Command::Report(args) => report::run(&context, args),
         Command::Compare(args) => compare::run(&context, args),
+        Command::Completions(args) => completions::completions(args),
+        Command::Man(args) => completions::man(args),
     };
     match result {
         Ok(Outcome::Success) => ExitCode::SUCCESS,
