@@ -238,7 +238,15 @@ fn report_of_a_truth_table_equals_plain_loops() {
     }
     // A dataset directory gives the same report.
     let dataset = dir.path().join("dataset");
-    possessions::write_dataset(&dataset, &all_truth_labels()).unwrap();
+    let labels = all_truth_labels();
+    possessions::write_dataset(
+        &dataset,
+        &[possessions::DatasetPart {
+            recording: "0",
+            labels: &labels,
+        }],
+    )
+    .unwrap();
     let output = run(&["report", dataset.to_str().unwrap(), "--format", "json"]);
     assert_eq!(
         code(&output),
@@ -313,9 +321,28 @@ fn report_formats_filters_and_plot() {
     );
     assert!(std::fs::read_to_string(&svg).unwrap().starts_with("<svg"));
     assert_eq!(&std::fs::read(&out).unwrap()[..4], b"PAR1");
-    let png = run(&["report", csv, "--plot", "x.png"]);
-    assert_eq!(code(&png), 1);
-    assert!(String::from_utf8_lossy(&png.stderr).contains("only SVG is supported"));
+    // PNG: the report plot and the timeline, drawn at 2 px per SVG unit (720 units wide).
+    let png = dir.path().join("plot.png");
+    let timeline = dir.path().join("timeline.png");
+    let drawn = run(&[
+        "report",
+        csv,
+        "--plot",
+        png.to_str().unwrap(),
+        "--timeline",
+        timeline.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&drawn), 0, "{}", String::from_utf8_lossy(&drawn.stderr));
+    for path in [&png, &timeline] {
+        let bytes = std::fs::read(path).unwrap();
+        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{}", path.display());
+        // IHDR: width and height, big-endian, at bytes 16..24.
+        let width = u32::from_be_bytes(bytes[16..20].try_into().unwrap());
+        assert_eq!(width, 1440, "{}", path.display());
+    }
+    let gif = run(&["report", csv, "--plot", "x.gif"]);
+    assert_eq!(code(&gif), 1);
+    assert!(String::from_utf8_lossy(&gif.stderr).contains("must end in .svg or .png"));
 }
 
 #[test]

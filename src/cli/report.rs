@@ -6,12 +6,13 @@ use std::fs::File;
 use std::io::{BufWriter, IsTerminal as _, Write as _};
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context as _, bail};
+use anyhow::{Context as _, anyhow, bail};
 use clap::Args;
 use regex::Regex;
 
 use super::{Context, Outcome, WindowArgs, label};
-use crate::output::plot;
+use crate::output::raster::{PlotFormat, write_plot};
+use crate::output::{plot, timeline};
 use crate::output::report::{ReportFormat, write_report};
 use crate::stats::{GroupBy, ReportOptions, SideFilter, SkillSource, TagRule, report};
 
@@ -37,10 +38,15 @@ pub(super) struct ReportArgs {
     /// Write to FILE instead of standard output (needed for Parquet).
     #[arg(short, long, value_name = "FILE")]
     output: Option<PathBuf>,
-    /// Also draw an SVG: per-skill success rates with their intervals, and a field map of
-    /// where possessions started and which were lost. Only `.svg` is supported.
-    #[arg(long, value_name = "FILE.svg")]
+    /// Also draw per-skill success rates with their intervals, one bar per team, and a field
+    /// map of where possessions started and where the ball was lost without a kick: `.svg`, or
+    /// `.png` (rendered with a bundled font, no system libraries).
+    #[arg(long, value_name = "FILE.svg|.png")]
     plot: Option<PathBuf>,
+    /// Also draw a timeline per match: each team's possessions along the log's clock, kicks
+    /// and goals marked; `.svg` or `.png`.
+    #[arg(long, value_name = "FILE.svg|.png")]
+    timeline: Option<PathBuf>,
     #[command(flatten)]
     window: WindowArgs,
 }
@@ -93,21 +99,14 @@ impl FilterArgs {
     }
 }
 
-/// Checks a plot path before any work is done.
-fn check_plot(path: &Path) -> anyhow::Result<()> {
-    let ext = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase);
-    match ext.as_deref() {
-        Some("svg") => Ok(()),
-        Some("png") => bail!(
-            "--plot {}: only SVG is supported; write .svg and convert it if you need PNG \
-             (e.g. `rsvg-convert plot.svg -o plot.png`)",
+/// The format of a plot path, checked before any work is done.
+fn plot_format(option: &str, path: &Path) -> anyhow::Result<PlotFormat> {
+    PlotFormat::from_path(path).ok_or_else(|| {
+        anyhow!(
+            "{option} {}: the plot file must end in .svg or .png",
             path.display()
-        ),
-        _ => bail!("--plot {}: the plot file must end in .svg", path.display()),
-    }
+        )
+    })
 }
 
 /// Where output goes: a file, or standard output.
@@ -128,9 +127,14 @@ pub(super) fn run(context: &Context, args: &ReportArgs) -> anyhow::Result<Outcom
     if format == ReportFormat::Parquet && args.output.is_none() && std::io::stdout().is_terminal() {
         bail!("Parquet is binary: give -o FILE.parquet (or redirect standard output)");
     }
-    if let Some(path) = &args.plot {
-        check_plot(path)?;
-    }
+    let plot_to = match &args.plot {
+        Some(path) => Some((path, plot_format("--plot", path)?)),
+        None => None,
+    };
+    let timeline_to = match &args.timeline {
+        Some(path) => Some((path, plot_format("--timeline", path)?)),
+        None => None,
+    };
     let options = args.filters.options(args.by)?;
     let (labels, outcome) =
         label::load(context, &args.inputs, &context.input_options(&args.window));
@@ -143,12 +147,15 @@ pub(super) fn run(context: &Context, args: &ReportArgs) -> anyhow::Result<Outcom
         }
     })?;
     out.flush()?;
-    if let Some(path) = &args.plot {
-        let kept: Vec<_> = labels
-            .iter()
-            .filter(|l| options.keeps(l))
-            .cloned()
-            .collect();
+    if plot_to.is_none() && timeline_to.is_none() {
+        return Ok(outcome);
+    }
+    let kept: Vec<_> = labels
+        .iter()
+        .filter(|l| options.keeps(l))
+        .cloned()
+        .collect();
+    if let Some((path, format)) = plot_to {
         let by_team = report(
             &kept,
             &ReportOptions {
@@ -156,8 +163,10 @@ pub(super) fn run(context: &Context, args: &ReportArgs) -> anyhow::Result<Outcom
                 ..options.clone()
             },
         );
-        std::fs::write(path, plot::svg(&by_team, &kept))
-            .with_context(|| format!("writing {}", path.display()))?;
+        write_plot(path, format, &plot::svg(&by_team, &kept))?;
+    }
+    if let Some((path, format)) = timeline_to {
+        write_plot(path, format, &timeline::svg(&kept))?;
     }
     Ok(outcome)
 }

@@ -1,18 +1,20 @@
-//! `report --plot FILE.svg`: one SVG, written by hand (no plotting or font library), with two
-//! panels: per-skill success rates as bars with their Wilson 95 % intervals, one bar per team;
-//! and a field map with the point where each possession started (dot) and, for possessions
-//! that ended without a kick (stolen, lost, out, stopped), a cross at the same start point —
-//! the possession table has no end position. The field is Division A (12 m × 9 m) or B
-//! (9 m × 6 m), whichever holds every point.
+//! `report --plot FILE.svg|.png`: one SVG, written by hand (no plotting library; PNG through
+//! [`super::raster`]), with two panels: per-skill success rates as bars with their Wilson 95 %
+//! intervals, one bar per team; and a field map with the point where each possession started
+//! (dot) and, for possessions that ended without a kick (stolen, lost, out, stopped), a cross
+//! where the ball was lost. The field is Division A (12 m × 9 m) or B (9 m × 6 m), whichever
+//! holds every point.
 
 use std::fmt::Write as _;
 
 use crate::labels::PossessionLabel;
 use crate::stats::{OVERALL, ReportRow};
 
-/// Team colours, in order of team name.
-const PALETTE: [&str; 6] = [
-    "#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b",
+/// Team colours, in order of team name (the ten "tab10" colours, told apart by most readers
+/// with colour-vision deficiency in pairs of neighbours).
+const PALETTE: [&str; 10] = [
+    "#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2", "#7f7f7f",
+    "#bcbd22", "#17becf",
 ];
 
 /// Field length and width (m) of Division B and A, with their 0.3 m boundary.
@@ -22,25 +24,46 @@ const BOUNDARY_M: f64 = 0.3;
 const WIDTH: f64 = 720.0;
 const CHART_HEIGHT: f64 = 300.0;
 const MARGIN: f64 = 50.0;
+const LEGEND_COLUMNS: usize = 4;
 
-fn escape(text: &str) -> String {
+/// Text escaped for SVG.
+pub(super) fn escape(text: &str) -> String {
     text.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")
         .replace('"', "&quot;")
 }
 
+/// A colour per team, by team name order, the same in every plot of one run.
+pub(super) struct TeamColours<'a> {
+    teams: Vec<&'a str>,
+}
+
+impl TeamColours<'_> {
+    pub(super) fn of(&self, team: &str) -> &'static str {
+        let i = self.teams.iter().position(|t| *t == team).unwrap_or(0);
+        PALETTE[i % PALETTE.len()]
+    }
+}
+
+/// Colours for these teams (duplicates allowed).
+pub(super) fn team_colours<'a>(teams: impl IntoIterator<Item = &'a str>) -> TeamColours<'a> {
+    let mut teams: Vec<&str> = teams.into_iter().collect();
+    teams.sort_unstable();
+    teams.dedup();
+    TeamColours { teams }
+}
+
 /// The SVG document. `rows` should hold one group per team (a report `--by team`);
 /// `labels` are the possessions drawn on the field map.
 pub fn svg(rows: &[ReportRow], labels: &[PossessionLabel]) -> String {
-    let mut teams: Vec<&str> = rows.iter().map(|r| r.team.as_str()).collect();
-    teams.extend(labels.iter().map(|l| l.team.as_str()));
-    teams.sort_unstable();
-    teams.dedup();
-    let colour = |team: &str| {
-        let i = teams.iter().position(|t| *t == team).unwrap_or(0);
-        PALETTE[i % PALETTE.len()]
-    };
+    let colours = team_colours(
+        rows.iter()
+            .map(|r| r.team.as_str())
+            .chain(labels.iter().map(|l| l.team.as_str())),
+    );
+    let teams = &colours.teams;
+    let colour = |team: &str| colours.of(team);
     let (length, width) = DIVISIONS
         .into_iter()
         .find(|(l, w)| {
@@ -52,7 +75,8 @@ pub fn svg(rows: &[ReportRow], labels: &[PossessionLabel]) -> String {
         .unwrap_or(DIVISIONS[1]);
     let scale = (WIDTH - 2.0 * MARGIN) / (length + 2.0 * BOUNDARY_M);
     let map_height = (width + 2.0 * BOUNDARY_M) * scale;
-    let map_top = CHART_HEIGHT + 60.0;
+    let legend_rows = teams.len().div_ceil(LEGEND_COLUMNS).max(1);
+    let map_top = CHART_HEIGHT + 46.0 + 14.0 * legend_rows as f64;
     let height = map_top + map_height + 60.0;
     let mut out = String::new();
     let _ = writeln!(
@@ -127,8 +151,9 @@ pub fn svg(rows: &[ReportRow], labels: &[PossessionLabel]) -> String {
         }
     }
     for (t, team) in teams.iter().enumerate() {
-        let x = MARGIN + 160.0 * t as f64;
-        let y = CHART_HEIGHT - 10.0;
+        // Four teams a row: a tournament's teams stack above the field map.
+        let x = MARGIN + 160.0 * (t % LEGEND_COLUMNS) as f64;
+        let y = CHART_HEIGHT - 10.0 + 14.0 * (t / LEGEND_COLUMNS) as f64;
         let _ = writeln!(
             out,
             r#"<rect x="{x:.1}" y="{:.1}" width="10" height="10" fill="{}"/><text x="{:.1}" y="{y:.1}">{}</text>"#,
