@@ -20,6 +20,16 @@ pub struct LabelRun {
     pub diagnostics: Diagnostics,
     /// Team names (yellow, blue) from the referee; empty when it gave none.
     pub teams: (String, String),
+    /// The receive time of the input's first message (ns since the Unix epoch; `None` without
+    /// messages). With the match name it tells recordings apart: a log and its MCAP conversion
+    /// share it, two different games almost never do (see `label --dataset`).
+    pub first_receive_ns: Option<i64>,
+}
+
+/// What [`stream_frames`] learnt about an input besides its frames.
+struct Streamed {
+    diagnostics: Diagnostics,
+    first_receive_ns: Option<i64>,
 }
 
 /// How many frames pass between progress reports.
@@ -42,7 +52,7 @@ pub fn match_name(path: &Path) -> String {
 
 /// Streams an input through the world model: `on_message` sees every message, `on_frame`
 /// every frame (in order), `on_progress` the bytes read so far and the input's size. Returns the
-/// input's diagnostics.
+/// input's diagnostics and first receive time.
 fn stream_frames(
     path: &Path,
     options: &OpenOptions,
@@ -50,14 +60,16 @@ fn stream_frames(
     on_progress: &mut dyn FnMut(u64, Option<u64>),
     on_message: &mut dyn FnMut(&Message),
     on_frame: &mut dyn FnMut(Frame),
-) -> anyhow::Result<Diagnostics> {
+) -> anyhow::Result<Streamed> {
     let records =
         open(path, options.clone()).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
     let total = records.info().file_bytes;
     let mut messages = MessageStream::new(records);
     let mut builder = FrameBuilder::new(config.world.clone());
     let mut frames = 0u64;
+    let mut first_receive_ns = None;
     while let Some(message) = messages.next() {
+        first_receive_ns.get_or_insert(message.receive_ns);
         on_message(&message.message);
         builder.push(&message);
         while let Some(frame) = builder.pop_frame() {
@@ -73,7 +85,10 @@ fn stream_frames(
         on_frame(frame);
     }
     on_progress(messages.records().bytes_consumed(), total);
-    Ok(messages.into_records().into_diagnostics())
+    Ok(Streamed {
+        diagnostics: messages.into_records().into_diagnostics(),
+        first_receive_ns,
+    })
 }
 
 /// Labels every possession of an input. `on_progress` gets the bytes read so far and the
@@ -92,7 +107,7 @@ pub fn label_log(
     );
     let mut events = Vec::new();
     let mut teams = (String::new(), String::new());
-    let diagnostics = stream_frames(
+    let streamed = stream_frames(
         path,
         options,
         config,
@@ -118,8 +133,9 @@ pub fn label_log(
     }
     Ok(LabelRun {
         labels: labeler.finish(),
-        diagnostics,
+        diagnostics: streamed.diagnostics,
         teams,
+        first_receive_ns: streamed.first_receive_ns,
     })
 }
 
@@ -146,7 +162,7 @@ pub fn detect_events(
     let mut crosscheck = RefereeCrossCheck::default();
     let mut team_possession = TeamPossession::default();
     let mut events = Vec::new();
-    let diagnostics = stream_frames(
+    let streamed = stream_frames(
         path,
         options,
         config,
@@ -169,7 +185,7 @@ pub fn detect_events(
         events,
         crosscheck: crosscheck.summary(),
         team_possession: team_possession.time(),
-        diagnostics,
+        diagnostics: streamed.diagnostics,
     })
 }
 

@@ -19,3 +19,9 @@ mod it_stats;
 
 #[path = "it_labels.rs"]
 mod it_labels;
+
+#[path = "it_install.rs"]
+mod it_install;
+
+#[path = "it_dataset.rs"]
+mod it_dataset;

@@ -1,6 +1,7 @@
 //! `ssl-skills label LOG... -o possessions.csv|.parquet` and `label LOG... --dataset DIR`:
 //! label every possession of the inputs and write the possession table, or a Hive-partitioned
-//! Parquet dataset (`DIR/team=<team>/match=<match>/part-0.parquet`).
+//! Parquet dataset (`DIR/team=<team>/match=<match>/part-<recording>.parquet`, see
+//! [`possessions::write_dataset`]).
 //!
 //! Also home of [`load`], which `report` and `compare` share: it labels logs and MCAP
 //! recordings in parallel — at most one input per core at a time, so memory is bounded by that
@@ -19,7 +20,7 @@ use super::{Context, Outcome, WindowArgs, progress};
 use crate::input::OpenOptions;
 use crate::labels::PossessionLabel;
 use crate::output::frames_table::TableFormat;
-use crate::output::possessions;
+use crate::output::possessions::{self, DatasetPart};
 use crate::pipeline::{LabelRun, label_log};
 
 #[derive(Debug, Args)]
@@ -34,8 +35,10 @@ pub(super) struct LabelArgs {
     #[arg(short, long, value_name = "FILE", group = "target")]
     output: Option<PathBuf>,
     /// Write a Hive-partitioned Parquet dataset under DIR instead (or as well):
-    /// `DIR/team=<team>/match=<match>/part-0.parquet`, replacing the parts of the same team and
-    /// match. `report DIR`, DuckDB, Spark or DataFusion read it back.
+    /// `DIR/team=<team>/match=<match>/part-<recording>.parquet`, the recording named by the
+    /// receive time of its first message (ns). Labelling a recording again replaces its own
+    /// parts; any number of writers, on any number of machines, can add to one DIR at once.
+    /// `report DIR`, DuckDB, Spark or DataFusion read it back.
     #[arg(long, value_name = "DIR", group = "target")]
     dataset: Option<PathBuf>,
     #[command(flatten)]
@@ -54,19 +57,27 @@ pub(super) fn run(context: &Context, args: &LabelArgs) -> anyhow::Result<Outcome
         None => None,
     };
     let options = context.input_options(&args.window);
-    let (labels, outcome) = label_logs(context, &args.inputs, &options);
+    let (runs, outcome) = label_logs(context, &args.inputs, &options);
+    let count: usize = runs.iter().map(|r| r.labels.len()).sum();
     if let (Some(path), Some(format)) = (&args.output, format) {
+        let labels: Vec<PossessionLabel> = runs.iter().flat_map(|r| r.labels.clone()).collect();
         possessions::write(path, format, &labels)?;
         if !context.quiet {
-            eprintln!("{} possessions to {}", labels.len(), path.display());
+            eprintln!("{count} possessions to {}", path.display());
         }
     }
     if let Some(dir) = &args.dataset {
-        let files = possessions::write_dataset(dir, &labels)?;
+        let parts: Vec<DatasetPart> = runs
+            .iter()
+            .map(|r| DatasetPart {
+                recording: &r.recording,
+                labels: &r.labels,
+            })
+            .collect();
+        let files = possessions::write_dataset(dir, &parts)?;
         if !context.quiet {
             eprintln!(
-                "{} possessions in {} partitions under {}",
-                labels.len(),
+                "{count} possessions in {} partitions under {}",
                 files.len(),
                 dir.display()
             );
@@ -121,18 +132,26 @@ pub(super) fn load(
             }
         }
     }
-    let (logged, log_outcome) = label_logs(context, &logs, options);
-    labels.extend(logged);
+    let (runs, log_outcome) = label_logs(context, &logs, options);
+    labels.extend(runs.into_iter().flat_map(|r| r.labels));
     (labels, outcome.merge(log_outcome))
 }
 
+/// One input's possessions.
+struct Labelled {
+    /// Names the recording in a dataset's part files: the receive time of its first message
+    /// (ns), which a log and its MCAP conversion share and different games practically never do.
+    recording: String,
+    labels: Vec<PossessionLabel>,
+}
+
 /// Labels logs in parallel (at most `available_parallelism()` at once, each with its own
-/// progress bar), in input order.
+/// progress bar), in input order; failed inputs are reported and left out.
 fn label_logs(
     context: &Context,
     paths: &[PathBuf],
     options: &OpenOptions,
-) -> (Vec<PossessionLabel>, Outcome) {
+) -> (Vec<Labelled>, Outcome) {
     let workers = std::thread::available_parallelism()
         .map_or(1, |n| n.get())
         .min(paths.len());
@@ -167,7 +186,7 @@ fn label_logs(
             });
         }
     });
-    let mut labels = Vec::new();
+    let mut labelled = Vec::new();
     let mut outcome = Outcome::Success;
     let results = results
         .into_inner()
@@ -176,7 +195,12 @@ fn label_logs(
         match result {
             Some(Ok(run)) => {
                 outcome = outcome.merge(context.report(path, &run.diagnostics));
-                labels.extend(run.labels);
+                labelled.push(Labelled {
+                    recording: run
+                        .first_receive_ns
+                        .map_or_else(|| "empty".to_owned(), |ns| ns.to_string()),
+                    labels: run.labels,
+                });
             }
             Some(Err(error)) => {
                 eprintln!("error: {}: {error:#}", path.display());
@@ -188,5 +212,5 @@ fn label_logs(
             }
         }
     }
-    (labels, outcome)
+    (labelled, outcome)
 }

@@ -1,6 +1,7 @@
 //! The possession table: [`PossessionLabel`]s as CSV or Parquet, one row per possession, the
 //! columns named exactly as the fields ([`COLUMNS`]); a Hive-partitioned Parquet dataset
-//! (`DIR/team=<team>/match=<match>/part-0.parquet`) for many matches; and the readers that
+//! (`DIR/team=<team>/match=<match>/part-<recording>.parquet`) for many matches, written by
+//! any number of uncoordinated writers; and the readers that
 //! turn any of them back into labels for `report` (a dataset through a polars lazy scan with
 //! Hive partitioning, so that only the files are listed and read, never a catalogue).
 
@@ -298,34 +299,74 @@ pub fn hive_escape(value: &str) -> String {
     }
 }
 
-/// Writes labels as a Hive-partitioned dataset under `dir`: one
-/// `team=<team>/match=<match>/part-0.parquet` per team and match (replacing what was there),
-/// without the `team` and `match` columns, which the directory names carry. Returns the files
-/// written.
-pub fn write_dataset(dir: &Path, labels: &[PossessionLabel]) -> anyhow::Result<Vec<PathBuf>> {
-    let mut parts: BTreeMap<(&str, &str), Vec<PossessionLabel>> = BTreeMap::new();
-    for label in labels {
-        parts
-            .entry((label.team.as_str(), label.match_name.as_str()))
-            .or_default()
-            .push(label.clone());
+/// One recording's possessions, written by [`write_dataset`].
+#[derive(Clone, Copy, Debug)]
+pub struct DatasetPart<'a> {
+    /// What names the recording's part files, `part-<recording>.parquet`: the same recording
+    /// labelled again (on any machine) replaces its own parts, different recordings of the same
+    /// match never overwrite each other.
+    pub recording: &'a str,
+    pub labels: &'a [PossessionLabel],
+}
+
+/// Writes recordings' possessions into a Hive-partitioned dataset under `dir`, one
+/// `team=<team>/match=<match>/part-<recording>.parquet` per team, match and recording, without
+/// the `team` and `match` columns (the directory names carry them).
+///
+/// Writers need no coordination, so any number of processes on any number of machines can add
+/// to one dataset (on a shared file system or synced later): nothing is read, listed, locked
+/// or deleted, and each part is written to a hidden temporary file in its directory and renamed
+/// into place, so readers (and DuckDB's or Spark's `*.parquet` globs) never see half a file.
+/// Returns the files written.
+pub fn write_dataset(dir: &Path, parts: &[DatasetPart<'_>]) -> anyhow::Result<Vec<PathBuf>> {
+    let mut files: BTreeMap<(&str, &str, &str), Vec<PossessionLabel>> = BTreeMap::new();
+    for part in parts {
+        let mut own: BTreeMap<(&str, &str, &str), Vec<PossessionLabel>> = BTreeMap::new();
+        for label in part.labels {
+            own.entry((label.team.as_str(), label.match_name.as_str(), part.recording))
+                .or_default()
+                .push(label.clone());
+        }
+        // A recording given twice in one run (a log and its MCAP conversion) is written once,
+        // as labelling it again later would replace it.
+        files.extend(own);
     }
     let mut written = Vec::new();
-    for ((team, match_name), rows) in parts {
+    for ((team, match_name, recording), rows) in files {
         let part_dir = dir
             .join(format!("team={}", hive_escape(team)))
             .join(format!("match={}", hive_escape(match_name)));
         fs::create_dir_all(&part_dir)
             .with_context(|| format!("creating {}", part_dir.display()))?;
         let mut df = to_data_frame(&rows)?.drop_many(PARTITION_COLUMNS);
-        let path = part_dir.join("part-0.parquet");
-        let file = File::create(&path).with_context(|| format!("creating {}", path.display()))?;
-        ParquetWriter::new(file)
+        let name = format!("part-{}.parquet", hive_escape(recording));
+        let path = part_dir.join(&name);
+        let temporary = part_dir.join(format!(".{name}.{}", unique_suffix()));
+        let file =
+            File::create(&temporary).with_context(|| format!("creating {}", temporary.display()))?;
+        let finished = ParquetWriter::new(file)
             .finish(&mut df)
-            .map_err(|e| anyhow!("writing {}: {e}", path.display()))?;
+            .map_err(|e| anyhow!("writing {}: {e}", temporary.display()))
+            .and_then(|_| {
+                fs::rename(&temporary, &path)
+                    .with_context(|| format!("renaming {} into place", temporary.display()))
+            });
+        if let Err(error) = finished {
+            let _ = fs::remove_file(&temporary);
+            return Err(error);
+        }
         written.push(path);
     }
     Ok(written)
+}
+
+/// A suffix no other writer uses at the same time: process id and wall-clock nanoseconds (two
+/// machines would need the same pid in the same nanosecond), ending in `.tmp`.
+fn unique_suffix() -> String {
+    let nanos = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_nanos());
+    format!("{}-{nanos}.tmp", std::process::id())
 }
 
 /// Reads a Hive-partitioned dataset (every `*.parquet` below `dir`, `team` and `match` from
@@ -429,26 +470,99 @@ mod tests {
         }
     }
 
+    fn sorted(mut labels: Vec<PossessionLabel>) -> Vec<PossessionLabel> {
+        labels.sort_by(|a, b| {
+            (&a.team, &a.match_name, a.side as u8).cmp(&(&b.team, &b.match_name, b.side as u8))
+        });
+        labels
+    }
+
+    /// Every file under `dir`, relative, sorted.
+    fn files(dir: &Path) -> Vec<String> {
+        let mut out = Vec::new();
+        let mut stack = vec![dir.to_path_buf()];
+        while let Some(d) = stack.pop() {
+            for entry in fs::read_dir(&d).unwrap() {
+                let path = entry.unwrap().path();
+                if path.is_dir() {
+                    stack.push(path);
+                } else {
+                    let relative = path.strip_prefix(dir).unwrap();
+                    out.push(relative.to_string_lossy().into_owned());
+                }
+            }
+        }
+        out.sort();
+        out
+    }
+
     #[test]
     fn dataset_round_trip() {
         let dir = tempfile::tempdir().unwrap();
-        let files = write_dataset(dir.path(), &labels()).unwrap();
-        assert_eq!(files.len(), 3);
-        assert!(
-            dir.path()
-                .join("team=ER%3DForce/match=2024/part-0.parquet")
-                .exists()
+        let labels = labels();
+        let written = write_dataset(
+            dir.path(),
+            &[DatasetPart {
+                recording: "1700000000000000000",
+                labels: &labels,
+            }],
+        )
+        .unwrap();
+        assert_eq!(written.len(), 3);
+        // Exactly the three parts: no temporary file left behind.
+        assert_eq!(
+            files(dir.path()),
+            [
+                "team=ER%3DForce/match=2024/part-1700000000000000000.parquet",
+                "team=ER%3DForce/match=other, %22quoted%22/part-1700000000000000000.parquet",
+                "team=RoboTeam Twente/match=m%2F1/part-1700000000000000000.parquet",
+            ]
         );
-        assert!(
-            dir.path()
-                .join("team=RoboTeam Twente/match=m%2F1/part-0.parquet")
-                .exists()
+        same(
+            &sorted(read_dataset(dir.path()).unwrap()),
+            &sorted(labels.clone()),
         );
-        let mut back = read_dataset(dir.path()).unwrap();
-        back.sort_by(|a, b| (&a.team, &a.match_name).cmp(&(&b.team, &b.match_name)));
-        let mut expected = labels();
-        expected.sort_by(|a, b| (&a.team, &a.match_name).cmp(&(&b.team, &b.match_name)));
-        same(&back, &expected);
+    }
+
+    #[test]
+    fn recordings_add_parts_and_replace_only_their_own() {
+        let dir = tempfile::tempdir().unwrap();
+        let first = labels();
+        // Another recording of the same matches (say a replay from another field): its own
+        // parts beside the first recording's.
+        let mut second = labels();
+        second[0].robot_id = 7;
+        let write = |recording: &str, labels: &[PossessionLabel]| {
+            write_dataset(dir.path(), &[DatasetPart { recording, labels }]).unwrap()
+        };
+        write("1", &first);
+        write("2", &second);
+        assert_eq!(files(dir.path()).len(), 6);
+        let both = sorted(read_dataset(dir.path()).unwrap());
+        assert_eq!(both.len(), 6);
+        assert_eq!(both.iter().filter(|l| l.robot_id == 7).count(), 1);
+        // Recording 1 labelled again with other results: its parts are replaced, 2's kept.
+        let mut again = labels();
+        again[0].robot_id = 9;
+        write("1", &again);
+        assert_eq!(files(dir.path()).len(), 6);
+        let back = read_dataset(dir.path()).unwrap();
+        let ids: Vec<u32> = back
+            .iter()
+            .filter(|l| l.team == "RoboTeam Twente")
+            .map(|l| l.robot_id)
+            .collect::<std::collections::BTreeSet<_>>()
+            .into_iter()
+            .collect();
+        assert_eq!(ids, [7, 9]);
+        // The same recording twice in one run is written once.
+        let twice = tempfile::tempdir().unwrap();
+        let part = DatasetPart {
+            recording: "1",
+            labels: &first,
+        };
+        write_dataset(twice.path(), &[part, part]).unwrap();
+        assert_eq!(read_dataset(twice.path()).unwrap().len(), 3);
     }
 
     #[test]
