@@ -83,7 +83,11 @@ struct Match {
 
 impl Match {
     fn file_name(&self) -> String {
-        format!("{}.{}", self.name, if self.mcap { "mcap" } else { "log.gz" })
+        format!(
+            "{}.{}",
+            self.name,
+            if self.mcap { "mcap" } else { "log.gz" }
+        )
     }
 }
 
@@ -315,7 +319,8 @@ fn main() {
         label_runs.push((what, paths, dataset, run));
     }
     let (_, _, dataset, label_all) = label_runs.last().expect("the full run");
-    let dataset_str = dataset.display().to_string();
+    let dataset_string = dataset.display().to_string();
+    let dataset_str = dataset_string.as_str();
     // The corrupt file is reported by name; every good match is in the dataset.
     assert!(
         label_all.stderr.contains(corrupt_name),
@@ -340,16 +345,16 @@ fn main() {
     // Over the dataset: the league table and a year-on-year comparison.
     let report = measure(
         &scratch,
-        &["report", "--by", "team", "--format", "json", &dataset_str],
+        &["report", "--by", "team", "--format", "json", dataset_str],
     );
     assert_eq!(report.code, Some(0), "{}", report.stderr);
     assert_eq!(overall_uses(&report.stdout), rows.len() as u64);
-    let report_table = measure(&scratch, &["report", "--by", "team", &dataset_str]);
+    let report_table = measure(&scratch, &["report", "--by", "team", dataset_str]);
     let compare = measure(
         &scratch,
         &[
             "compare",
-            &dataset_str,
+            dataset_str,
             "--baseline-tag",
             "rc2025",
             "--candidate-tag",
@@ -438,7 +443,7 @@ fn main() {
         };
         row(
             "label --dataset DIR FILES",
-            what,
+            *what,
             run,
             format!(
                 "{:.0} MB/s, {:.0} min of play per s",
@@ -457,7 +462,12 @@ fn main() {
             recorded_s / 60.0 / direct.seconds
         ),
     );
-    let possessions_per_s = |run: &Run| format!("{:.0} k possessions/s", rows.len() as f64 / run.seconds / 1e3);
+    let possessions_per_s = |run: &Run| {
+        format!(
+            "{:.0} k possessions/s",
+            rows.len() as f64 / run.seconds / 1e3
+        )
+    };
     row(
         "report --by team DIR",
         "the dataset",
@@ -508,7 +518,9 @@ fn main() {
         "**The corrupt file** was reported and every other match counted (exit code {}; {} \
          of its possessions, from before the damage, are in the dataset). What `label` said \
          about it:\n\n```\n{}\n```",
-        all_files.code.map_or("signal".to_owned(), |c| c.to_string()),
+        all_files
+            .code
+            .map_or("signal".to_owned(), |c| c.to_string()),
         corrupt_rows,
         reported
             .iter()

@@ -37,7 +37,11 @@ fn report(args: &[&str]) -> Counts {
     let mut all = vec!["report", "--quiet", "--by", "team", "--format", "json"];
     all.extend_from_slice(args);
     let output = run(&all);
-    assert!(matches!(code(&output), 0 | 3), "{}", String::from_utf8_lossy(&output.stderr));
+    assert!(
+        matches!(code(&output), 0 | 3),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
     counts(&output.stdout)
 }
 
@@ -73,11 +77,7 @@ fn parallel_writers_fill_one_dataset() {
     );
     // Three writers at once: a match, another match, and a second recording of the first
     // match (the same game from its 20th second: another first message, so its own parts).
-    let writers: Vec<Vec<&str>> = vec![
-        vec![log],
-        vec![replay],
-        vec![log, "--from", "20"],
-    ];
+    let writers: Vec<Vec<&str>> = vec![vec![log], vec![replay], vec![log, "--from", "20"]];
     let children: Vec<_> = writers
         .iter()
         .map(|args| {
@@ -99,7 +99,12 @@ fn parallel_writers_fill_one_dataset() {
         let name = Path::new(f).file_name().unwrap().to_str().unwrap();
         name.starts_with("part-") && name.ends_with(".parquet")
     }));
-    let per_match = |m: &str| written.iter().filter(|f| f.contains(&format!("/match={m}/"))).count();
+    let per_match = |m: &str| {
+        written
+            .iter()
+            .filter(|f| f.contains(&format!("/match={m}/")))
+            .count()
+    };
     assert_eq!(per_match("short-6v6"), 4);
     assert_eq!(per_match("rc2026_replay"), 2);
 
@@ -108,8 +113,8 @@ fn parallel_writers_fill_one_dataset() {
     for args in &writers {
         for (key, c) in report(args) {
             let entry = expected.entry(key).or_default();
-            for i in 0..4 {
-                entry[i] += c[i];
+            for (sum, value) in entry.iter_mut().zip(c) {
+                *sum += value;
             }
         }
     }
@@ -142,8 +147,17 @@ fn part_names_are_the_first_receive_time() {
     let first = input.next_record().unwrap().receive_ns;
     let names: Vec<String> = files(&dataset)
         .iter()
-        .map(|f| Path::new(f).file_name().unwrap().to_string_lossy().into_owned())
+        .map(|f| {
+            Path::new(f)
+                .file_name()
+                .unwrap()
+                .to_string_lossy()
+                .into_owned()
+        })
         .collect();
     assert!(!names.is_empty());
-    assert!(names.iter().all(|n| *n == format!("part-{first}.parquet")), "{names:?}");
+    assert!(
+        names.iter().all(|n| *n == format!("part-{first}.parquet")),
+        "{names:?}"
+    );
 }

@@ -21,7 +21,10 @@ fn version_names_the_commit() {
     match head {
         Ok(head) if head.status.success() => {
             let head = String::from_utf8(head.stdout).unwrap();
-            assert!(text.contains(&format!("({})", head.trim())), "{text} vs {head}");
+            assert!(
+                text.contains(&format!("({})", head.trim())),
+                "{text} vs {head}"
+            );
         }
         _ => assert!(text.contains("(unknown commit)"), "{text}"),
     }
@@ -39,7 +42,10 @@ fn completions_for_each_shell() {
         let text = String::from_utf8(output.stdout).unwrap();
         assert!(text.contains(marker), "{shell}: {text}");
         // Subcommands and their options are completed.
-        assert!(text.contains("report") && text.contains("--dataset"), "{shell}");
+        assert!(
+            text.contains("report") && text.contains("--dataset"),
+            "{shell}"
+        );
     }
     let bad = run(&["completions", "cmd.exe"]);
     assert_eq!(code(&bad), 2);
@@ -50,12 +56,21 @@ fn man_pages() {
     let output = run(&["man"]);
     assert_eq!(code(&output), 0);
     let text = String::from_utf8(output.stdout).unwrap();
-    assert!(text.contains(".TH ssl-skills 1"), "{text}");
+    // roff escapes the hyphen of the name.
+    assert!(
+        text.contains(".TH ssl\\-skills 1") || text.contains(".TH ssl-skills 1"),
+        "{text}"
+    );
     assert!(text.contains("report"), "{text}");
     let dir = tempfile::tempdir().unwrap();
     let pages = dir.path().join("man1");
     let output = run(&["man", "--dir", pages.to_str().unwrap()]);
-    assert_eq!(code(&output), 0, "{}", String::from_utf8_lossy(&output.stderr));
+    assert_eq!(
+        code(&output),
+        0,
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
     for page in ["ssl-skills.1", "ssl-skills-report.1", "ssl-skills-label.1"] {
         let text = std::fs::read_to_string(pages.join(page)).unwrap();
         assert!(text.contains(".TH"), "{page}");

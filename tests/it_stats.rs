@@ -332,7 +332,12 @@ fn report_formats_filters_and_plot() {
         "--timeline",
         timeline.to_str().unwrap(),
     ]);
-    assert_eq!(code(&drawn), 0, "{}", String::from_utf8_lossy(&drawn.stderr));
+    assert_eq!(
+        code(&drawn),
+        0,
+        "{}",
+        String::from_utf8_lossy(&drawn.stderr)
+    );
     for path in [&png, &timeline] {
         let bytes = std::fs::read(path).unwrap();
         assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{}", path.display());

@@ -12,8 +12,8 @@ use regex::Regex;
 
 use super::{Context, Outcome, WindowArgs, label};
 use crate::output::raster::{PlotFormat, write_plot};
-use crate::output::{plot, timeline};
 use crate::output::report::{ReportFormat, write_report};
+use crate::output::{plot, timeline};
 use crate::stats::{GroupBy, ReportOptions, SideFilter, SkillSource, TagRule, report};
 
 #[derive(Debug, Args)]

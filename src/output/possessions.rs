@@ -323,9 +323,13 @@ pub fn write_dataset(dir: &Path, parts: &[DatasetPart<'_>]) -> anyhow::Result<Ve
     for part in parts {
         let mut own: BTreeMap<(&str, &str, &str), Vec<PossessionLabel>> = BTreeMap::new();
         for label in part.labels {
-            own.entry((label.team.as_str(), label.match_name.as_str(), part.recording))
-                .or_default()
-                .push(label.clone());
+            own.entry((
+                label.team.as_str(),
+                label.match_name.as_str(),
+                part.recording,
+            ))
+            .or_default()
+            .push(label.clone());
         }
         // A recording given twice in one run (a log and its MCAP conversion) is written once,
         // as labelling it again later would replace it.
@@ -342,8 +346,8 @@ pub fn write_dataset(dir: &Path, parts: &[DatasetPart<'_>]) -> anyhow::Result<Ve
         let name = format!("part-{}.parquet", hive_escape(recording));
         let path = part_dir.join(&name);
         let temporary = part_dir.join(format!(".{name}.{}", unique_suffix()));
-        let file =
-            File::create(&temporary).with_context(|| format!("creating {}", temporary.display()))?;
+        let file = File::create(&temporary)
+            .with_context(|| format!("creating {}", temporary.display()))?;
         let finished = ParquetWriter::new(file)
             .finish(&mut df)
             .map_err(|e| anyhow!("writing {}: {e}", temporary.display()))

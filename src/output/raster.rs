@@ -20,7 +20,13 @@ const FONT_FAMILY: &str = "Noto Sans";
 fn options() -> usvg::Options<'static> {
     let mut fonts = usvg::fontdb::Database::new();
     fonts.load_font_data(notosans::REGULAR_TTF.to_vec());
+    // Every generic family is the bundled font: usvg falls back to `serif` when a named family
+    // is missing, so text in any family is drawn rather than dropped.
     fonts.set_sans_serif_family(FONT_FAMILY);
+    fonts.set_serif_family(FONT_FAMILY);
+    fonts.set_monospace_family(FONT_FAMILY);
+    fonts.set_cursive_family(FONT_FAMILY);
+    fonts.set_fantasy_family(FONT_FAMILY);
     usvg::Options {
         font_family: FONT_FAMILY.to_owned(),
         fontdb: Arc::new(fonts),
@@ -32,9 +38,18 @@ fn options() -> usvg::Options<'static> {
 /// background (the plots paint a white one).
 pub fn png(svg: &str) -> anyhow::Result<Vec<u8>> {
     let tree = usvg::Tree::from_str(svg, &options()).context("parsing the plot's SVG")?;
-    let size = tree.size().to_int_size().scale_by(PIXELS_PER_UNIT).ok_or_else(|| anyhow!("the plot has no area"))?;
-    let mut pixmap = tiny_skia::Pixmap::new(size.width(), size.height())
-        .ok_or_else(|| anyhow!("the plot is too large to draw ({}×{} px)", size.width(), size.height()))?;
+    let size = tree
+        .size()
+        .to_int_size()
+        .scale_by(PIXELS_PER_UNIT)
+        .ok_or_else(|| anyhow!("the plot has no area"))?;
+    let mut pixmap = tiny_skia::Pixmap::new(size.width(), size.height()).ok_or_else(|| {
+        anyhow!(
+            "the plot is too large to draw ({}×{} px)",
+            size.width(),
+            size.height()
+        )
+    })?;
     resvg::render(
         &tree,
         tiny_skia::Transform::from_scale(PIXELS_PER_UNIT, PIXELS_PER_UNIT),
@@ -99,19 +114,29 @@ mod tests {
         // Without a font, usvg drops text silently: dark pixels prove the glyphs were drawn.
         // "Kick 0.80" at 20 units is ≈ 90 × 15 units of glyph box, a few hundred pixels of ink
         // at 2 px per unit; the bound is far below that and far above anti-aliasing noise.
-        let (_, _, ink) = dark_pixels(&png(&page(r#"<text x="10" y="30">Kick 0.80</text>"#)).unwrap());
+        let (_, _, ink) =
+            dark_pixels(&png(&page(r#"<text x="10" y="30">Kick 0.80</text>"#)).unwrap());
         assert!(ink > 300, "{ink} dark pixels");
         // A family we do not bundle falls back to the bundled font instead of vanishing.
         let (_, _, other) = dark_pixels(
-            &png(&page(r#"<text x="10" y="30" font-family="Helvetica">Kick 0.80</text>"#)).unwrap(),
+            &png(&page(
+                r#"<text x="10" y="30" font-family="Helvetica">Kick 0.80</text>"#,
+            ))
+            .unwrap(),
         );
         assert!(other > 300, "{other} dark pixels");
     }
 
     #[test]
     fn plot_formats_come_from_the_extension() {
-        assert_eq!(PlotFormat::from_path(Path::new("a/b.SVG")), Some(PlotFormat::Svg));
-        assert_eq!(PlotFormat::from_path(Path::new("b.png")), Some(PlotFormat::Png));
+        assert_eq!(
+            PlotFormat::from_path(Path::new("a/b.SVG")),
+            Some(PlotFormat::Svg)
+        );
+        assert_eq!(
+            PlotFormat::from_path(Path::new("b.png")),
+            Some(PlotFormat::Png)
+        );
         assert_eq!(PlotFormat::from_path(Path::new("b.pdf")), None);
         assert_eq!(PlotFormat::from_path(Path::new("png")), None);
     }

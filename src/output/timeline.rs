@@ -112,7 +112,10 @@ pub fn svg(labels: &[PossessionLabel]) -> String {
                     escape(&p.end)
                 );
             }
-            for p in possessions.iter().filter(|p| p.end == "kick" && p.t_end_s.is_finite()) {
+            for p in possessions
+                .iter()
+                .filter(|p| p.end == "kick" && p.t_end_s.is_finite())
+            {
                 let x = x_of(p.t_end_s);
                 if scored(p) {
                     let _ = writeln!(
@@ -193,16 +196,47 @@ mod tests {
     #[test]
     fn lanes_bars_kicks_and_goals() {
         let labels = vec![
-            at(label("B", "m1", Skill::Kick, false, "kick", "pass", "intercepted"), 20.0, 25.0),
-            at(label("A", "m1", Skill::Kick, false, "kick", "pass", "completed"), 10.0, 12.0),
-            at(label("A", "m1", Skill::DribblingMove, true, "stolen", "", ""), 50.0, 53.0),
-            at(label("A", "m1", Skill::AlignNonDribbling, false, "kick", "shot", "goal"), 100.0, 101.0),
-            at(label("A<&>", "m2", Skill::DribblingRotate, false, "lost", "", ""), 5.0, 6.0),
+            at(
+                label("B", "m1", Skill::Kick, false, "kick", "pass", "intercepted"),
+                20.0,
+                25.0,
+            ),
+            at(
+                label("A", "m1", Skill::Kick, false, "kick", "pass", "completed"),
+                10.0,
+                12.0,
+            ),
+            at(
+                label("A", "m1", Skill::DribblingMove, true, "stolen", "", ""),
+                50.0,
+                53.0,
+            ),
+            at(
+                label(
+                    "A",
+                    "m1",
+                    Skill::AlignNonDribbling,
+                    false,
+                    "kick",
+                    "shot",
+                    "goal",
+                ),
+                100.0,
+                101.0,
+            ),
+            at(
+                label("A<&>", "m2", Skill::DribblingRotate, false, "lost", "", ""),
+                5.0,
+                6.0,
+            ),
         ];
         let text = svg(&labels);
         assert!(text.starts_with("<svg") && text.trim_end().ends_with("</svg>"));
         // One panel per match, in name order; one lane per team with its possession count.
-        let (m1, m2) = (text.find(">m1</text>").unwrap(), text.find(">m2</text>").unwrap());
+        let (m1, m2) = (
+            text.find(">m1</text>").unwrap(),
+            text.find(">m2</text>").unwrap(),
+        );
         assert!(m1 < m2);
         assert!(text.contains(">A (3)</text>") && text.contains(">B (1)</text>"));
         assert!(text.contains(">A&lt;&amp;&gt; (1)</text>"));
@@ -213,7 +247,10 @@ mod tests {
         // m1 ends at 101 s: 30 s ticks up to 2:00, over the 530 units right of the names,
         // so the possession 10–12 s starts at 170 + 530 × 10/120 = 214.2 and is 8.8 wide.
         assert!(text.contains(">2:00</text>") && !text.contains(">2:30</text>"));
-        assert!(text.contains(r#"<rect x="214.2" y="69.0" width="8.8""#), "{text}");
+        assert!(
+            text.contains(r#"<rect x="214.2" y="69.0" width="8.8""#),
+            "{text}"
+        );
         // m2 ends at 6 s: 10 s ticks; its 1 s possession is 53 units wide.
         assert!(text.contains(">0:10</text>"));
         assert!(text.contains(r#"width="53.0""#));
