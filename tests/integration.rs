@@ -34,3 +34,9 @@ mod it_link;
 
 #[path = "it_live.rs"]
 mod it_live;
+
+#[path = "it_install.rs"]
+mod it_install;
+
+#[path = "it_dataset.rs"]
+mod it_dataset;

@@ -5,6 +5,7 @@
 //! `--strict`, skipped data is an error instead).
 
 mod compare;
+mod completions;
 mod config_cmd;
 mod convert;
 mod dump;
@@ -28,6 +29,14 @@ use clap::{Args, Parser, Subcommand};
 use crate::error::Diagnostics;
 use crate::input::{OpenOptions, TimeWindow};
 
+/// `--version`: the crate version and the git commit it was built from (see `build.rs`).
+const VERSION: &str = concat!(
+    env!("CARGO_PKG_VERSION"),
+    " (",
+    env!("SSL_SKILLS_GIT_COMMIT"),
+    ")"
+);
+
 /// Opponent-aware ball-manipulation statistics from RoboCup SSL game logs.
 ///
 /// Reads SSL game logs (`.log`, `.log.gz`, indexed or not, truncated or not) and MCAP
@@ -37,7 +46,7 @@ use crate::input::{OpenOptions, TimeWindow};
 /// and without an opponent threatening possession. Start with `ssl-skills report LOG...`.
 /// Every subcommand streams its input in bounded memory.
 #[derive(Debug, Parser)]
-#[command(name = "ssl-skills", version, about, long_about)]
+#[command(name = "ssl-skills", version = VERSION, about, long_about)]
 pub struct Cli {
     #[command(flatten)]
     global: GlobalArgs,
@@ -96,6 +105,12 @@ enum Command {
     /// protocol; optionally record everything (SSL log + MCAP with the decisions). Ctrl-C stops
     /// cleanly. See docs/simulators.md.
     Live(live::LiveArgs),
+    /// Print a shell completion script, e.g. `ssl-skills completions bash >
+    /// ~/.local/share/bash-completion/completions/ssl-skills`.
+    Completions(completions::CompletionsArgs),
+    /// Print the man page (roff), e.g. `ssl-skills man | man -l -`, or write one page per
+    /// command with `--dir DIR`.
+    Man(completions::ManArgs),
 }
 
 /// Options that select part of an input: by time, and MCAP channels by topic.
@@ -261,6 +276,8 @@ pub fn main() -> ExitCode {
         Command::Compare(args) => compare::run(&context, args),
         Command::Simulate(args) => simulate::run(&context, args),
         Command::Live(args) => live::run(&context, args),
+        Command::Completions(args) => completions::completions(args),
+        Command::Man(args) => completions::man(args),
     };
     match result {
         Ok(Outcome::Success) => ExitCode::SUCCESS,
