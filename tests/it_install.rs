@@ -33,7 +33,8 @@ fn version_names_the_commit() {
 #[test]
 fn completions_for_each_shell() {
     for (shell, marker) in [
-        ("bash", "_ssl-skills()"),
+        // clap_complete names the bash function after the binary, `-` spelt `__`.
+        ("bash", "_ssl__skills()"),
         ("zsh", "#compdef ssl-skills"),
         ("fish", "complete -c ssl-skills"),
     ] {

@@ -512,9 +512,19 @@ fn label_outputs_report_the_same() {
     for other in &reports[1..] {
         assert_eq!(json_table(other), json_table(&reports[0]));
     }
+    // One part per team and match for this one recording: `part-<first receive time, ns>`.
+    let parts: Vec<String> =
+        std::fs::read_dir(Path::new(&path("ds")).join("team=ER-Force/match=short-6v6"))
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+    assert_eq!(parts.len(), 1, "{parts:?}");
+    let recording = parts[0]
+        .strip_prefix("part-")
+        .and_then(|p| p.strip_suffix(".parquet"))
+        .unwrap_or_default();
     assert!(
-        Path::new(&path("ds"))
-            .join("team=ER-Force/match=short-6v6/part-0.parquet")
-            .exists()
+        !recording.is_empty() && recording.bytes().all(|b| b.is_ascii_digit()),
+        "{parts:?}"
     );
 }

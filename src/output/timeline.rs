@@ -21,8 +21,33 @@ const AXIS_H: f64 = 34.0;
 const LEGEND_H: f64 = 40.0;
 /// The narrowest possession bar (px), so that a short possession on a long log stays visible.
 const MIN_BAR_W: f64 = 1.5;
-/// Axis tick spacings to choose from (s): the smallest that gives at most 10 ticks.
+/// Axis tick spacings to choose from (s): the smallest that gives at most [`MAX_TICKS`] ticks;
+/// beyond the last, it doubles until one does, so a table on any clock gets a bounded axis.
 const TICK_STEPS_S: [f64; 8] = [10.0, 30.0, 60.0, 120.0, 300.0, 600.0, 1200.0, 1800.0];
+const MAX_TICKS: f64 = 10.0;
+
+/// The tick spacing for an axis `span_s` long.
+fn tick_step(span_s: f64) -> f64 {
+    let mut step = TICK_STEPS_S
+        .into_iter()
+        .find(|step| span_s / step <= MAX_TICKS)
+        .unwrap_or(TICK_STEPS_S[TICK_STEPS_S.len() - 1]);
+    while span_s / step > MAX_TICKS {
+        step *= 2.0;
+    }
+    step
+}
+
+/// Where a match's axis starts (s): 0, the log's first message, for `label`'s own tables,
+/// whose first possession starts within one match length of it; else (a table on another
+/// clock, e.g. Unix time) the first possession's start, whole seconds.
+fn axis_origin(first_start_s: f64, last_end_s: f64) -> f64 {
+    if (0.0..=last_end_s - first_start_s).contains(&first_start_s) {
+        0.0
+    } else {
+        first_start_s.floor()
+    }
+}
 
 /// `m:ss` for a tick label.
 fn clock(t_s: f64) -> String {
@@ -63,18 +88,24 @@ pub fn svg(labels: &[PossessionLabel]) -> String {
     let plot_w = WIDTH - LEFT - RIGHT;
     let mut top = LEGEND_H;
     for (match_name, teams) in &matches {
-        let end_s = teams
+        let times = teams
             .values()
             .flatten()
-            .map(|l| l.t_end_s)
-            .filter(|t| t.is_finite())
-            .fold(1.0_f64, f64::max);
-        let step = TICK_STEPS_S
-            .into_iter()
-            .find(|step| end_s / step <= 10.0)
-            .unwrap_or(TICK_STEPS_S[TICK_STEPS_S.len() - 1]);
+            .flat_map(|l| [l.t_start_s, l.t_end_s])
+            .filter(|t| t.is_finite());
+        let (first_s, last_s) = times.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), t| {
+            (lo.min(t), hi.max(t))
+        });
+        let (first_s, last_s) = if first_s <= last_s {
+            (first_s, last_s)
+        } else {
+            (0.0, 1.0)
+        };
+        let origin_s = axis_origin(first_s, last_s);
+        let end_s = (last_s - origin_s).max(1.0);
+        let step = tick_step(end_s);
         let span_s = (end_s / step).ceil() * step;
-        let x_of = |t: f64| LEFT + plot_w * (t / span_s).clamp(0.0, 1.0);
+        let x_of = |t: f64| LEFT + plot_w * ((t - origin_s) / span_s).clamp(0.0, 1.0);
         let _ = writeln!(
             out,
             r#"<text x="10" y="{:.1}" font-size="13" font-weight="bold">{}</text>"#,
@@ -142,7 +173,7 @@ pub fn svg(labels: &[PossessionLabel]) -> String {
         let ticks = (span_s / step).round() as u32;
         for i in 0..=ticks {
             let t = f64::from(i) * step;
-            let x = x_of(t);
+            let x = x_of(origin_s + t);
             let _ = writeln!(
                 out,
                 r#"<line x1="{x:.1}" y1="{lanes_bottom:.1}" x2="{x:.1}" y2="{:.1}" stroke="black"/><text x="{x:.1}" y="{:.1}" text-anchor="middle">{}</text>"#,
@@ -151,9 +182,14 @@ pub fn svg(labels: &[PossessionLabel]) -> String {
                 clock(t)
             );
         }
+        let caption = if origin_s == 0.0 {
+            "min:s since the first message".to_owned()
+        } else {
+            format!("min:s since t = {origin_s:.0} s (the table's clock)")
+        };
         let _ = writeln!(
             out,
-            r##"<text x="{:.1}" y="{:.1}" text-anchor="end" fill="#555">min:s since the first message</text>"##,
+            r##"<text x="{:.1}" y="{:.1}" text-anchor="end" fill="#555">{caption}</text>"##,
             LEFT + plot_w,
             lanes_bottom + 29.0
         );
@@ -254,6 +290,34 @@ mod tests {
         // m2 ends at 6 s: 10 s ticks; its 1 s possession is 53 units wide.
         assert!(text.contains(">0:10</text>"));
         assert!(text.contains(r#"width="53.0""#));
+    }
+
+    #[test]
+    fn a_table_on_another_clock_gets_a_bounded_axis_from_its_first_possession() {
+        // A truth table on Unix time: 2 min of possessions 1.76e9 s after time zero. The axis
+        // must start at the first possession (whole seconds), not at 0, and keep at most 10
+        // ticks (from 0 it would need 1.76e9 / 1800 ≈ 1e6 of them).
+        let base = 1_760_612_540.7;
+        let labels = vec![
+            at(
+                label("A", "m", Skill::Kick, false, "kick", "pass", "completed"),
+                base,
+                base + 2.0,
+            ),
+            at(
+                label("B", "m", Skill::Kick, false, "lost", "", ""),
+                base + 100.0,
+                base + 101.0,
+            ),
+        ];
+        let text = svg(&labels);
+        assert!(text.contains("since t = 1760612540 s"), "{text}");
+        // 101.7 s from the origin: 30 s ticks 0:00 … 2:00, five of them.
+        assert_eq!(text.matches(r#"text-anchor="middle">"#).count(), 5);
+        assert!(text.contains(">2:00</text>") && !text.contains(">2:30</text>"));
+        // The first bar starts 0.7 s after the origin: 170 + 530 × 0.7/120 = 173.1.
+        assert!(text.contains(r#"<rect x="173.1""#), "{text}");
+        assert_eq!(tick_step(1.0e9), 1800.0 * 2f64.powi(16));
     }
 
     #[test]
