@@ -21,6 +21,7 @@ POSSESSION_COLUMNS = [
     "maneuver", "sda_skill_at_start", "sda_sequence", "threat_at_start", "threat_any",
     "aligned_at_kick", "e_at_start", "e_at_kick", "end", "pass_outcome", "kick_target",
     "receiver_team", "receiver_id", "x_start_m", "y_start_m", "x_end_m", "y_end_m", "side",
+    "opponent", "taken_by_opponent", "threat_samples",
 ]
 REPORT_COLUMNS = [
     "team", "match", "skill", "uses", "successes", "threat_uses", "threat_pass_completed",

@@ -127,19 +127,29 @@ fn document_toml(toml: &str) -> String {
         .iter()
         .map(|(table, source, name)| (*table, field_docs(source, name)))
         .collect();
-    let mut table = "";
+    let doc_of = |table: &str, key: &str| {
+        tables
+            .iter()
+            .find(|(t, _)| *t == table)
+            .and_then(|(_, docs)| docs.iter().find(|(field, _)| field == key))
+            .map(|(_, doc)| doc.clone())
+    };
+    let mut table = String::new();
     let mut out = String::new();
     for line in toml.lines() {
         let trimmed = line.trim();
         if let Some(name) = trimmed.strip_prefix('[').and_then(|t| t.strip_suffix(']')) {
-            table = name;
+            table = name.to_owned();
+            // A table that is a field of its parent (`[labels.threat]`): the field's doc.
+            if let Some(doc) = name
+                .rsplit_once('.')
+                .and_then(|(parent, field)| doc_of(parent, field))
+            {
+                comment_lines(&doc, &mut out);
+            }
         } else if let Some((key, _)) = trimmed.split_once(" = ") {
-            let doc = tables
-                .iter()
-                .find(|(t, _)| *t == table)
-                .and_then(|(_, docs)| docs.iter().find(|(field, _)| field == key.trim()));
-            if let Some((_, doc)) = doc {
-                comment_lines(doc, &mut out);
+            if let Some(doc) = doc_of(&table, key.trim()) {
+                comment_lines(&doc, &mut out);
             }
         }
         out.push_str(line);
@@ -186,6 +196,13 @@ mod tests {
         assert!(text.contains(
             "# SDA threshold δ: with E(p_t) ≤ δ the SDA chooses Dribbling-move. Default 0.1 (paper"
         ));
+        // A table of settings (`[labels.threat]`, empty by default) gets its field's comment.
+        let threat = lines.iter().position(|l| *l == "[labels.threat]").unwrap();
+        assert!(
+            lines[threat - 4].starts_with("# Possession threat per opponent team"),
+            "{:?}",
+            &lines[threat - 4..=threat]
+        );
     }
 
     #[test]

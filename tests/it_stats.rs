@@ -71,6 +71,7 @@ fn truth_labels(log: &str, match_name: &str) -> Vec<PossessionLabel> {
         .iter()
         .map(|p| {
             let colour = p["team"].as_str().unwrap();
+            let other = if colour == "yellow" { "blue" } else { "yellow" };
             let maneuver = Skill::from_code(p["maneuver"].as_str().unwrap()).unwrap();
             let kick = p["kick"].as_u64();
             let (target, outcome) = match kick {
@@ -112,6 +113,9 @@ fn truth_labels(log: &str, match_name: &str) -> Vec<PossessionLabel> {
                 x_end_m: p["x_mm_at_start"].as_f64().unwrap() / 1000.0,
                 y_end_m: p["y_mm_at_start"].as_f64().unwrap() / 1000.0,
                 side: Side::Offensive,
+                opponent: truth["teams"][other]["name"].as_str().unwrap().into(),
+                taken_by_opponent: p["end"].as_str() == Some("stolen"),
+                threat_samples: Vec::new(),
             }
         })
         .collect()

@@ -1,6 +1,8 @@
 //! [`LabelConfig`]: the thresholds of the paper's predicates, its Skill Decision Algorithm, the
 //! pass evaluation model and the maneuver classifier, each with its default and source.
 
+use std::collections::BTreeMap;
+
 use serde::{Deserialize, Serialize};
 
 /// Settings of the skill labels.
@@ -79,6 +81,32 @@ pub struct LabelConfig {
     pub carry_min_m: f64,
     /// D-R: the robot turned with the ball by at least this (rad). Default 0.35 (20°).
     pub turn_min_rad: f64,
+    /// Possession threat per opponent team: `[labels.threat."TEAM"]` with `m_enter` and
+    /// `m_exit_m` replaces the two values above when that team is the opponent (its name as
+    /// the referee gives it, or its colour). Default: none, every opponent gets the values
+    /// above. `ssl-skills fit-threat -o FILE.toml` writes this table (docs/threat.md).
+    pub threat: BTreeMap<String, ThreatParams>,
+}
+
+/// The possession threat's two parameters (eq. 2) for one opponent.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ThreatParams {
+    /// M_enter, as [`LabelConfig::m_enter`].
+    pub m_enter: f64,
+    /// M_exit (m), as [`LabelConfig::m_exit_m`].
+    pub m_exit_m: f64,
+}
+
+impl LabelConfig {
+    /// M_enter and M_exit for possessions against `opponent` (a team name or colour): its own
+    /// entry of [`Self::threat`], else the defaults.
+    pub fn threat_for(&self, opponent: &str) -> ThreatParams {
+        self.threat.get(opponent).copied().unwrap_or(ThreatParams {
+            m_enter: self.m_enter,
+            m_exit_m: self.m_exit_m,
+        })
+    }
 }
 
 impl Default for LabelConfig {
@@ -106,6 +134,7 @@ impl Default for LabelConfig {
             kick_max_hold_s: 0.3,
             carry_min_m: 0.3,
             turn_min_rad: 0.35,
+            threat: BTreeMap::new(),
         }
     }
 }

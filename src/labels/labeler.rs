@@ -19,10 +19,12 @@ use super::config::LabelConfig;
 use super::evaluation::{evaluate_pass, evaluate_shot};
 use super::maneuver::{classify, features};
 use super::predicates::{aligned, possession_threat};
-use super::row::{PossessionLabel, Side, Skill};
+use super::row::{PossessionLabel, Side, Skill, THREAT_SAMPLE_RATE_HZ, ThreatSample};
 use super::sda;
 use crate::events::field::attacked_goal_sign;
-use crate::events::{Event, EventConfig, Kick, KickTarget, Possession, PossessionStart};
+use crate::events::{
+    Event, EventConfig, Kick, KickTarget, Possession, PossessionEnd, PossessionStart, Touch,
+};
 use crate::world::{Frame, RobotKey, Team};
 
 /// How many seconds of frames are kept for possessions still open. Fixed, not a setting: it
@@ -53,6 +55,8 @@ pub struct Labeler {
     frames: VecDeque<Frame>,
     pending: Vec<Pending>,
     labels: Vec<PossessionLabel>,
+    /// The touches of the last [`FRAME_BUFFER_S`] seconds: who poked a lost ball away.
+    touches: VecDeque<Touch>,
     /// When the ball last became loose: the end of the latest possession or kick path.
     loose_since_s: f64,
 }
@@ -66,6 +70,7 @@ impl Labeler {
             frames: VecDeque::new(),
             pending: Vec::new(),
             labels: Vec::new(),
+            touches: VecDeque::new(),
             loose_since_s: f64::NEG_INFINITY,
         }
     }
@@ -78,6 +83,13 @@ impl Labeler {
             .is_some_and(|f| frame.t_s - f.t_s > FRAME_BUFFER_S)
         {
             self.frames.pop_front();
+        }
+        while self
+            .touches
+            .front()
+            .is_some_and(|t| frame.t_s - t.t_s > FRAME_BUFFER_S)
+        {
+            self.touches.pop_front();
         }
         self.frames.push_back(frame);
     }
@@ -124,7 +136,7 @@ impl Labeler {
                     self.labels.extend(label);
                 }
             }
-            Event::Touch(_) => {}
+            Event::Touch(touch) => self.touches.push_back(touch.clone()),
         }
     }
 
@@ -164,6 +176,25 @@ impl Labeler {
             .iter()
             .rposition(|f| !going_for_ball(f))
             .map_or(0, |i| i + 1)
+    }
+
+    /// Whether the opponent took the ball: a steal, or a loss (to nobody in particular) whose
+    /// last touch between `from_s` and the end was an opponent's.
+    fn taken_by_opponent(&self, possession: &Possession, from_s: f64) -> bool {
+        let opponent = possession.robot.team.opponent();
+        match possession.end {
+            PossessionEnd::Stolen => true,
+            PossessionEnd::Lost => {
+                possession.taken_by.is_none_or(|r| r.team == opponent)
+                    && self
+                        .touches
+                        .iter()
+                        .filter(|t| t.t_s >= from_s - 1e-9 && t.t_s <= possession.t_end_s + 1e-9)
+                        .next_back()
+                        .is_some_and(|t| t.robot.team == opponent)
+            }
+            PossessionEnd::Kick | PossessionEnd::Out | PossessionEnd::Stopped => false,
+        }
     }
 
     fn target_point(target: Target, frame: &Frame) -> Option<Vector2<f64>> {
@@ -222,6 +253,20 @@ impl Labeler {
             _ => self.best_target(robot, start),
         };
         let config = &self.config;
+        let name_of = |team: Team| {
+            let name = match team {
+                Team::Yellow => &start.referee.yellow_name,
+                Team::Blue => &start.referee.blue_name,
+            };
+            if name.is_empty() {
+                team.name().to_owned()
+            } else {
+                name.clone()
+            }
+        };
+        let opponent = name_of(robot.team.opponent());
+        let threat_params = config.threat_for(&opponent);
+        let mut threat_samples: Vec<ThreatSample> = Vec::new();
         let mut choices = Vec::with_capacity(with_ball.len());
         let mut threat_any = false;
         let mut per_frame = Vec::with_capacity(with_ball.len());
@@ -234,7 +279,20 @@ impl Labeler {
                 .team(robot.team.opponent())
                 .map(|r| (r.pos - ball.pos).norm())
                 .fold(f64::INFINITY, f64::min);
-            let threat = possession_threat(d_rho, d_t, config.m_enter, config.m_exit_m);
+            let threat =
+                possession_threat(d_rho, d_t, threat_params.m_enter, threat_params.m_exit_m);
+            let t_s = frame.t_s - possession.t_start_s;
+            // Every 1/rate seconds, less half a 60 Hz frame so that jitter drops no sample.
+            if threat_samples
+                .last()
+                .is_none_or(|last| t_s - last.t_s >= 1.0 / THREAT_SAMPLE_RATE_HZ - 0.5 / 60.0)
+            {
+                threat_samples.push(ThreatSample {
+                    t_s,
+                    d_rho_m: d_rho,
+                    d_t_m: d_t,
+                });
+            }
             let is_aligned = Self::target_point(target, frame).is_some_and(|to| {
                 aligned(
                     state.pos,
@@ -263,15 +321,8 @@ impl Labeler {
             Some(sign) if ball_start.x * sign < 0.0 => Side::Defensive,
             _ => Side::Offensive,
         };
-        let team = match robot.team {
-            Team::Yellow => &start.referee.yellow_name,
-            Team::Blue => &start.referee.blue_name,
-        };
-        let team = if team.is_empty() {
-            robot.team.name().to_owned()
-        } else {
-            team.clone()
-        };
+        let team = name_of(robot.team);
+        let taken_by_opponent = self.taken_by_opponent(possession, start.t_s);
         let receiver = kick.and_then(|k| k.receiver);
         Some(PossessionLabel {
             match_name: self.match_name.clone(),
@@ -310,6 +361,9 @@ impl Labeler {
             x_end_m: possession.end_pos.x,
             y_end_m: possession.end_pos.y,
             side,
+            opponent,
+            taken_by_opponent,
+            threat_samples,
         })
     }
 }
@@ -327,8 +381,16 @@ mod tests {
 
     /// Runs the detector and the labeller over a 60 Hz scene from t = 0 to `end`.
     fn label(end: f64, scene: impl Fn(f64) -> Frame) -> Vec<PossessionLabel> {
+        label_with(LabelConfig::default(), end, scene)
+    }
+
+    fn label_with(
+        config: LabelConfig,
+        end: f64,
+        scene: impl Fn(f64) -> Frame,
+    ) -> Vec<PossessionLabel> {
         let mut detector = EventDetector::new(EventConfig::default());
-        let mut labeler = Labeler::new("scene", EventConfig::default(), LabelConfig::default());
+        let mut labeler = Labeler::new("scene", EventConfig::default(), config);
         let mut events = Vec::new();
         let mut t = 0.0;
         while t <= end {
@@ -418,11 +480,50 @@ mod tests {
             .expect("B's possession");
         assert!(b.threat_at_start, "{b:?}");
         assert_eq!(b.maneuver, Skill::Kick, "{b:?}");
+        // Its samples: from when B went for the ball (d_ρ = 1.0, d_T = 1.3, C the only
+        // opponent) every 0.1 s to the kick; the referee names no team, so the opponent is
+        // C's colour. No steal.
+        assert_eq!(b.opponent, "blue");
+        assert!(!b.taken_by_opponent);
+        let first = b.threat_samples[0];
+        assert!((first.d_rho_m - 1.0).abs() < 0.04, "{first:?}");
+        assert!((first.d_t_m - 1.3).abs() < 1e-9, "{first:?}");
+        assert!(
+            (first.t_s - (go_s - b.t_start_s)).abs() < 2.0 * DT,
+            "{first:?}"
+        );
+        for pair in b.threat_samples.windows(2) {
+            let gap = pair[1].t_s - pair[0].t_s;
+            assert!(gap > 0.1 - 0.5 / 60.0 && gap < 0.1 + 1.5 / 60.0, "{pair:?}");
+        }
         // A, holding the ball with C 1.3 m away, was under no threat.
         let a = labels
             .iter()
             .find(|l| l.robot_id == A.id)
             .expect("A's possession");
         assert!(!a.threat_at_start, "{a:?}");
+        // Against an opponent fitted with M_enter 0.2 the same approach is no threat: 1.0 +
+        // 0.2 · 1.0 = 1.2 < 1.3 (and C is beyond M_exit 0.5); the other opponents' entries
+        // do not matter.
+        let mut config = LabelConfig::default();
+        for (team, m_enter) in [("blue", 0.2), ("yellow", 3.0)] {
+            config.threat.insert(
+                team.into(),
+                crate::labels::ThreatParams {
+                    m_enter,
+                    m_exit_m: 0.5,
+                },
+            );
+        }
+        let labels = label_with(config, 3.0, |t| {
+            let x = -1.0 + 2.0 * (t - go_s).clamp(0.0, kick_s - go_s);
+            let mut b = robot(B, x, 0.0, 0.0);
+            if (go_s..kick_s).contains(&t) {
+                b.vel = Vector2::new(2.0, 0.0);
+            }
+            loose_ball_scene(t, kick_s, b, &[robot(C, 0.0, 1.3, -FRAC_PI_2)])
+        });
+        let b = labels.iter().find(|l| l.robot_id == B.id).expect("B");
+        assert!(!b.threat_at_start, "{b:?}");
     }
 }

@@ -10,6 +10,6 @@ pub mod predicates;
 pub mod row;
 pub mod sda;
 
-pub use config::LabelConfig;
+pub use config::{LabelConfig, ThreatParams};
 pub use labeler::Labeler;
-pub use row::{PossessionLabel, Side, Skill};
+pub use row::{PossessionLabel, Side, Skill, THREAT_SAMPLE_RATE_HZ, ThreatSample};

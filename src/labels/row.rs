@@ -99,6 +99,32 @@ pub struct PossessionLabel {
     pub x_end_m: f64,
     pub y_end_m: f64,
     pub side: Side,
+    /// The opponent team's name from the referee (its colour when the referee gives none).
+    pub opponent: String,
+    /// The possession ended by the opponent taking the ball: `stolen`, or `lost` with an
+    /// opponent the last robot to touch the ball (it poked the ball away).
+    pub taken_by_opponent: bool,
+    /// d_ρ and d_T from the first labelled frame (the approach, for a loose ball) to the end,
+    /// thinned to [`THREAT_SAMPLE_RATE_HZ`]: what `fit-threat` fits eq. 2 to.
+    pub threat_samples: Vec<ThreatSample>,
+}
+
+/// The rate (Hz) at which [`PossessionLabel::threat_samples`] keeps frames: 10 samples per
+/// second of the 1 s steal horizon. Consecutive 60 Hz frames differ by millimetres (a robot at
+/// 3 m/s moves 5 cm per frame) and their outcomes are the same, so denser samples add rows that
+/// repeat each other — weight, not information — and a 30-minute game's samples stay small
+/// (≈ 300 possessions × 2 s × 10 Hz).
+pub const THREAT_SAMPLE_RATE_HZ: f64 = 10.0;
+
+/// One sample of a possession's threat geometry.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ThreatSample {
+    /// Time relative to the possession's start `t_start_s` (s; negative during the approach).
+    pub t_s: f64,
+    /// The possessor's distance to the ball (m).
+    pub d_rho_m: f64,
+    /// The closest opponent's distance to the ball (m; infinite without opponents).
+    pub d_t_m: f64,
 }
 
 impl PossessionLabel {

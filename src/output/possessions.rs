@@ -4,6 +4,12 @@
 //! any number of uncoordinated writers; and the readers that
 //! turn any of them back into labels for `report` (a dataset through a polars lazy scan with
 //! Hive partitioning, so that only the files are listed and read, never a catalogue).
+//!
+//! The threat samples of a possession ([`PossessionLabel::threat_samples`]) are one string
+//! cell, `t:d_rho:d_t` triples separated by `;` (ms and mm precision, [`encode_samples`]), so
+//! that CSV, Parquet and every reader share one flat schema. Tables written before the last
+//! three columns existed still read: `opponent` and the samples come back empty and
+//! `taken_by_opponent` as `end == "stolen"`.
 
 use std::collections::BTreeMap;
 use std::fs::{self, File};
@@ -13,10 +19,10 @@ use anyhow::{Context as _, anyhow, bail};
 use polars::prelude::*;
 
 use super::frames_table::TableFormat;
-use crate::labels::{PossessionLabel, Side, Skill};
+use crate::labels::{PossessionLabel, Side, Skill, ThreatSample};
 
 /// The columns, in order: the [`PossessionLabel`] fields (`match_name` is `match`).
-pub const COLUMNS: [&str; 25] = [
+pub const COLUMNS: [&str; 28] = [
     "match",
     "team",
     "team_color",
@@ -42,7 +48,13 @@ pub const COLUMNS: [&str; 25] = [
     "x_end_m",
     "y_end_m",
     "side",
+    "opponent",
+    "taken_by_opponent",
+    "threat_samples",
 ];
+
+/// The columns a table written before `fit-threat` lacks, which read with defaults.
+const LATER_COLUMNS: [&str; 3] = ["opponent", "taken_by_opponent", "threat_samples"];
 
 /// The Hive partition columns of a dataset, outermost first; the part files hold the others.
 pub const PARTITION_COLUMNS: [&str; 2] = ["team", "match"];
@@ -54,7 +66,9 @@ fn dtype(column: &str) -> DataType {
         "log_time_start_ns" => DataType::Int64,
         "t_start_s" | "t_end_s" | "e_at_start" | "e_at_kick" | "x_start_m" | "y_start_m"
         | "x_end_m" | "y_end_m" => DataType::Float64,
-        "threat_at_start" | "threat_any" | "aligned_at_kick" => DataType::Boolean,
+        "threat_at_start" | "threat_any" | "aligned_at_kick" | "taken_by_opponent" => {
+            DataType::Boolean
+        }
         _ => DataType::String,
     }
 }
@@ -72,6 +86,43 @@ fn side_name(side: Side) -> &'static str {
         Side::Offensive => "offensive",
         Side::Defensive => "defensive",
     }
+}
+
+/// Threat samples as one cell: `t:d_rho:d_t` separated by `;`, times to the millisecond and
+/// distances to the millimetre (finer than vision's noise), `inf` without an opponent.
+pub fn encode_samples(samples: &[ThreatSample]) -> String {
+    let mut out = String::with_capacity(samples.len() * 18);
+    for (i, s) in samples.iter().enumerate() {
+        if i > 0 {
+            out.push(';');
+        }
+        out.push_str(&format!("{:.3}:{:.3}:{:.3}", s.t_s, s.d_rho_m, s.d_t_m));
+    }
+    out
+}
+
+/// The samples [`encode_samples`] wrote; an error names the malformed sample.
+pub fn decode_samples(cell: &str) -> anyhow::Result<Vec<ThreatSample>> {
+    if cell.trim().is_empty() {
+        return Ok(Vec::new());
+    }
+    cell.split(';')
+        .map(|sample| {
+            let mut parts = sample.split(':').map(|v| v.trim().parse::<f64>());
+            match (parts.next(), parts.next(), parts.next(), parts.next()) {
+                (Some(Ok(t_s)), Some(Ok(d_rho_m)), Some(Ok(d_t_m)), None)
+                    if t_s.is_finite() && d_rho_m >= 0.0 && d_t_m >= 0.0 =>
+                {
+                    Ok(ThreatSample {
+                        t_s,
+                        d_rho_m,
+                        d_t_m,
+                    })
+                }
+                _ => bail!("threat sample {sample:?} is not t:d_rho:d_t (s, m, m)"),
+            }
+        })
+        .collect()
 }
 
 /// Labels as a data frame with [`COLUMNS`].
@@ -109,6 +160,9 @@ pub fn to_data_frame(labels: &[PossessionLabel]) -> PolarsResult<DataFrame> {
             col!("x_end_m", |l| l.x_end_m),
             col!("y_end_m", |l| l.y_end_m),
             col!("side", |l| side_name(l.side)),
+            col!("opponent", |l| l.opponent.as_str()),
+            col!("taken_by_opponent", |l| l.taken_by_opponent),
+            col!("threat_samples", |l| encode_samples(&l.threat_samples)),
         ],
     )
 }
@@ -128,6 +182,11 @@ impl Reader<'_> {
             .as_materialized_series()
             .cast(&dtype(name))
             .map_err(|e| anyhow!("column `{name}` is not {}: {e}", dtype(name)))
+    }
+
+    /// Whether the table has `name` (only [`LATER_COLUMNS`] may be missing).
+    fn has(&self, name: &str) -> bool {
+        self.df.column(name).is_ok()
     }
 
     fn strings(&self, name: &str) -> anyhow::Result<Vec<String>> {
@@ -206,6 +265,22 @@ pub fn from_data_frame(df: &DataFrame) -> anyhow::Result<Vec<PossessionLabel>> {
     let x_end = r.floats("x_end_m")?;
     let y_end = r.floats("y_end_m")?;
     let side = r.strings("side")?;
+    let [has_opponent, has_taken, has_samples] = LATER_COLUMNS.map(|c| r.has(c));
+    let opponent = if has_opponent {
+        r.strings("opponent")?
+    } else {
+        vec![String::new(); df.height()]
+    };
+    let taken = if has_taken {
+        r.bools("taken_by_opponent")?
+    } else {
+        end.iter().map(|e| e == "stolen").collect()
+    };
+    let samples = if has_samples {
+        r.strings("threat_samples")?
+    } else {
+        vec![String::new(); df.height()]
+    };
     (0..df.height())
         .map(|i| {
             Ok(PossessionLabel {
@@ -238,6 +313,10 @@ pub fn from_data_frame(df: &DataFrame) -> anyhow::Result<Vec<PossessionLabel>> {
                     "defensive" => Side::Defensive,
                     other => bail!("row {i}: `side` is {other:?}, expected offensive or defensive"),
                 },
+                opponent: opponent[i].clone(),
+                taken_by_opponent: taken[i],
+                threat_samples: decode_samples(&samples[i])
+                    .with_context(|| format!("row {i}: `threat_samples`"))?,
             })
         })
         .collect()
@@ -414,6 +493,18 @@ mod tests {
         );
         a.receiver_team = "yellow".into();
         a.receiver_id = Some(4);
+        a.threat_samples = vec![
+            ThreatSample {
+                t_s: -0.25,
+                d_rho_m: 0.8,
+                d_t_m: 1.5,
+            },
+            ThreatSample {
+                t_s: 0.1,
+                d_rho_m: 0.11,
+                d_t_m: f64::INFINITY,
+            },
+        ];
         let b = label(
             "ER=Force",
             "2024",
@@ -423,6 +514,8 @@ mod tests {
             "",
             "",
         );
+        let mut b = b;
+        b.taken_by_opponent = true;
         let mut c = b.clone();
         c.match_name = "other, \"quoted\"".into();
         c.side = Side::Defensive;
@@ -567,6 +660,35 @@ mod tests {
         };
         write_dataset(twice.path(), &[part, part]).unwrap();
         assert_eq!(read_dataset(twice.path()).unwrap().len(), 3);
+    }
+
+    #[test]
+    fn samples_round_trip_at_their_precision_and_old_tables_still_read() {
+        let samples = labels()[0].threat_samples.clone();
+        assert_eq!(
+            encode_samples(&samples),
+            "-0.250:0.800:1.500;0.100:0.110:inf"
+        );
+        assert_eq!(decode_samples(&encode_samples(&samples)).unwrap(), samples);
+        assert_eq!(decode_samples("").unwrap(), []);
+        let error = decode_samples("0.1:0.2").unwrap_err().to_string();
+        assert!(error.contains("\"0.1:0.2\""), "{error}");
+        assert!(decode_samples("0.1:-0.2:0.3").is_err());
+        // A table without the last three columns (written before `fit-threat`).
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("old.csv");
+        let mut df = to_data_frame(&labels()).unwrap().drop_many(LATER_COLUMNS);
+        CsvWriter::new(File::create(&path).unwrap())
+            .finish(&mut df)
+            .unwrap();
+        let back = read(&path, TableFormat::Csv).unwrap();
+        assert_eq!(back.len(), 3);
+        assert!(
+            back.iter()
+                .all(|l| l.opponent.is_empty() && l.threat_samples.is_empty())
+        );
+        let taken: Vec<bool> = back.iter().map(|l| l.taken_by_opponent).collect();
+        assert_eq!(taken, [false, true, true]);
     }
 
     #[test]

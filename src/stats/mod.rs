@@ -310,6 +310,9 @@ pub(crate) mod tests {
             x_end_m: 1.5,
             y_end_m: -0.5,
             side: Side::Offensive,
+            opponent: if team == "B" { "A" } else { "B" }.into(),
+            taken_by_opponent: end == "stolen",
+            threat_samples: Vec::new(),
         }
     }
 
