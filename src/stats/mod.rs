@@ -16,6 +16,8 @@
 
 pub mod compare;
 pub mod proportion;
+pub mod threat_cv;
+pub mod threat_fit;
 
 use std::collections::BTreeMap;
 
