@@ -40,3 +40,6 @@ mod it_install;
 
 #[path = "it_dataset.rs"]
 mod it_dataset;
+
+#[path = "it_threat.rs"]
+mod it_threat;

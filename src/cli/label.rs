@@ -116,6 +116,16 @@ pub(super) fn load(
     let mut outcome = Outcome::Success;
     let mut logs = Vec::new();
     for path in inputs {
+        if kind(path) != InputKind::Log
+            && !context.config.labels.threat.is_empty()
+            && !context.quiet
+        {
+            eprintln!(
+                "warning: {}: a possession table keeps the P it was labelled with; the \
+                 per-opponent threat of --config applies to logs labelled now",
+                path.display()
+            );
+        }
         let read = match kind(path) {
             InputKind::Log => {
                 logs.push(path.clone());

@@ -10,6 +10,7 @@ mod config_cmd;
 mod convert;
 mod dump;
 mod events;
+mod fit_threat;
 mod frames;
 mod info;
 mod label;
@@ -92,6 +93,9 @@ enum Command {
     /// Compare success rates of a baseline and a candidate set of inputs per team and skill,
     /// with a z-test or Fisher's exact test and a statement of what is significant.
     Compare(compare::CompareArgs),
+    /// Fit the possession threat's M_enter and M_exit per opponent to the steals in logs or
+    /// possession tables, cross-validated by match, and write them as a `--config` fragment.
+    FitThreat(fit_threat::FitThreatArgs),
     /// Find touches, kicks, possessions, passes and shots, and write them as a table (CSV,
     /// Parquet or JSON lines), one row per event.
     Events(events::EventsArgs),
@@ -274,6 +278,7 @@ pub fn main() -> ExitCode {
         Command::Label(args) => label::run(&context, args),
         Command::Report(args) => report::run(&context, args),
         Command::Compare(args) => compare::run(&context, args),
+        Command::FitThreat(args) => fit_threat::run(&context, args),
         Command::Simulate(args) => simulate::run(&context, args),
         Command::Live(args) => live::run(&context, args),
         Command::Completions(args) => completions::completions(args),

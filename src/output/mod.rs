@@ -9,4 +9,5 @@ pub mod possessions;
 pub mod raster;
 pub mod report;
 pub mod sim_table;
+pub mod threat_table;
 pub mod timeline;
