@@ -147,10 +147,11 @@ fn document_toml(toml: &str) -> String {
             {
                 comment_lines(&doc, &mut out);
             }
-        } else if let Some((key, _)) = trimmed.split_once(" = ") {
-            if let Some(doc) = doc_of(&table, key.trim()) {
-                comment_lines(&doc, &mut out);
-            }
+        } else if let Some(doc) = trimmed
+            .split_once(" = ")
+            .and_then(|(key, _)| doc_of(&table, key.trim()))
+        {
+            comment_lines(&doc, &mut out);
         }
         out.push_str(line);
         out.push('\n');

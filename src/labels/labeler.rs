@@ -189,8 +189,7 @@ impl Labeler {
                     && self
                         .touches
                         .iter()
-                        .filter(|t| t.t_s >= from_s - 1e-9 && t.t_s <= possession.t_end_s + 1e-9)
-                        .next_back()
+                        .rfind(|t| t.t_s >= from_s - 1e-9 && t.t_s <= possession.t_end_s + 1e-9)
                         .is_some_and(|t| t.robot.team == opponent)
             }
             PossessionEnd::Kick | PossessionEnd::Out | PossessionEnd::Stopped => false,
