@@ -110,10 +110,10 @@ pub struct PossessionLabel {
 }
 
 /// The rate (Hz) at which [`PossessionLabel::threat_samples`] keeps frames: 10 samples per
-/// second of the 1 s steal horizon. Consecutive 60 Hz frames differ by millimetres (a robot at
-/// 3 m/s moves 5 cm per frame) and their outcomes are the same, so denser samples add rows that
-/// repeat each other — weight, not information — and a 30-minute game's samples stay small
-/// (≈ 300 possessions × 2 s × 10 Hz).
+/// second of the 1 s steal horizon. Consecutive 60 Hz frames differ by at most a few
+/// centimetres (a robot at full 3 m/s moves 5 cm per frame) and almost always share their
+/// outcome, so denser samples add rows that repeat each other — weight, not information — and
+/// a 30-minute game's samples stay small (≈ 300 possessions × 2 s × 10 Hz).
 pub const THREAT_SAMPLE_RATE_HZ: f64 = 10.0;
 
 /// One sample of a possession's threat geometry.

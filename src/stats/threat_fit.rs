@@ -191,8 +191,8 @@ pub fn base_logit(samples: &[&Sample]) -> f64 {
     (rate / (1.0 - rate)).ln()
 }
 
-/// The penalised log-likelihood at slope `b` for intercept `a` and fixed M values, with its first and second
-/// derivatives in b, in one pass over the samples.
+/// The penalised log-likelihood at slope `b` for intercept `a` and fixed M values, with its
+/// first and second derivatives in b, in one pass over the samples.
 fn slope_objective(samples: &[&Sample], a: f64, m_enter: f64, m_exit_m: f64, b: f64) -> [f64; 3] {
     let precision = 1.0 / (SLOPE_PRIOR_SD_PER_M * SLOPE_PRIOR_SD_PER_M);
     let mut out = [-0.5 * b * b * precision, -b * precision, -precision];
