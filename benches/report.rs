@@ -11,6 +11,8 @@
 //! Run with `cargo bench --bench report`; the figures are written to
 //! `docs/benchmarks/report.md` (give `REPORT_BENCH_OUT=PATH` to write elsewhere).
 
+mod common;
+
 use std::fmt::Write as _;
 use std::fs::File;
 use std::io::BufWriter;
@@ -171,20 +173,8 @@ fn main() {
         .filter_map(|r| r["uses"].as_u64())
         .sum();
     let mb = |bytes: u64, s: f64| bytes as f64 / 1e6 / s;
-    let date = Command::new("date")
-        .arg("+%Y-%m-%d")
-        .output()
-        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_owned())
-        .unwrap_or_default();
-    let cpu = std::fs::read_to_string("/proc/cpuinfo")
-        .ok()
-        .and_then(|s| {
-            s.lines()
-                .find(|l| l.starts_with("model name"))
-                .and_then(|l| l.split(':').nth(1))
-                .map(|m| m.trim().to_owned())
-        })
-        .unwrap_or_else(|| "unknown CPU".into());
+    let date = common::date();
+    let cpu = common::cpu_model();
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let mut text = String::new();
     let _ = writeln!(text, "# `report` end to end beside `zcat`\n");

@@ -18,6 +18,8 @@
 //! Run with `cargo bench --bench tournament`; the figures go to `docs/benchmarks/tournament.md`
 //! (`TOURNAMENT_BENCH_OUT=PATH` to write elsewhere).
 
+mod common;
+
 use std::collections::BTreeSet;
 use std::fmt::Write as _;
 use std::fs::{self, File};
@@ -370,20 +372,8 @@ fn main() {
     assert_eq!(overall_uses(&direct.stdout), rows.len() as u64);
 
     // The figures.
-    let date = Command::new("date")
-        .arg("+%Y-%m-%d")
-        .output()
-        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_owned())
-        .unwrap_or_default();
-    let cpu = fs::read_to_string("/proc/cpuinfo")
-        .ok()
-        .and_then(|s| {
-            s.lines()
-                .find(|l| l.starts_with("model name"))
-                .and_then(|l| l.split(':').nth(1))
-                .map(|m| m.trim().to_owned())
-        })
-        .unwrap_or_else(|| "unknown CPU".into());
+    let date = common::date();
+    let cpu = common::cpu_model();
     let load = fs::read_to_string("/proc/loadavg")
         .map(|l| l.split_whitespace().take(3).collect::<Vec<_>>().join(" "))
         .unwrap_or_default();
