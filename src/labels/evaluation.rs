@@ -17,7 +17,7 @@ use nalgebra::Vector2;
 
 use super::config::LabelConfig;
 use crate::events::kinematics::{ball_travel_s, robot_travel_s};
-use crate::world::{Frame, RobotKey};
+use crate::world::{BallModel, Frame, RobotKey};
 
 /// Sampling step (m) along a path when looking for the best interception point. Fixed, not a
 /// setting: a numerical resolution, well below a robot's 0.18 m width, so no opponent slips
@@ -154,28 +154,96 @@ fn no_interception(
     let Some(direction) = (to - start).try_normalize(1e-9) else {
         return 1.0;
     };
-    let reach = world.geometry.max_robot_radius_m + world.geometry.ball_radius_m;
-    let steps = (length / PATH_STEP_M).ceil().max(1.0) as usize;
+    let path = Path {
+        start,
+        direction,
+        length,
+        steps: (length / PATH_STEP_M).ceil().max(1.0) as usize,
+        speed,
+        reach: world.geometry.max_robot_radius_m + world.geometry.ball_radius_m,
+        model: &world.geometry.ball_model,
+        config,
+    };
     world
         .team(from.team.opponent())
         .map(|opponent| {
-            let margin = (0..=steps)
-                .map(|i| {
-                    let s = length * i as f64 / steps as f64;
-                    let point = start + direction * s;
-                    let ball_s = ball_travel_s(&world.geometry.ball_model, speed, s);
-                    let robot_s = config.intercept_reaction_s
-                        + robot_travel_s(
-                            (opponent.pos - point).norm() - reach,
-                            config.intercept_max_speed_mps,
-                            config.intercept_max_accel_mps2,
-                        );
-                    robot_s - ball_s
-                })
-                .fold(f64::INFINITY, f64::min);
+            let margin = path.min_margin(opponent.pos);
             sigmoid(margin, 0.0, config.intercept_margin_width_s)
         })
         .product()
+}
+
+/// Samples per block of the bounded search in [`Path::min_margin`]. A numerical choice, not a
+/// setting: any size gives the same minimum; 8 samples (0.4 m) keep a block's bound tight.
+const BLOCK_SAMPLES: usize = 8;
+
+/// How much (m) a block's bounding distance is shortened so that rounding can never make the
+/// bound exceed a sample's margin: 1 nm, far above the 1e-15 m error of the distances and far
+/// below anything a robot's travel time resolves.
+const BOUND_SLACK_M: f64 = 1e-9;
+
+/// A ball path sampled every [`PATH_STEP_M`], and the opponent model that races it.
+struct Path<'a> {
+    start: Vector2<f64>,
+    direction: Vector2<f64>,
+    length: f64,
+    steps: usize,
+    speed: f64,
+    reach: f64,
+    model: &'a BallModel,
+    config: &'a LabelConfig,
+}
+
+impl Path<'_> {
+    fn distance_at(&self, i: usize) -> f64 {
+        self.length * i as f64 / self.steps as f64
+    }
+
+    /// Time (s) an opponent `distance` (m) from a point needs to reach the ball there.
+    fn robot_s(&self, distance: f64) -> f64 {
+        self.config.intercept_reaction_s
+            + robot_travel_s(
+                distance - self.reach,
+                self.config.intercept_max_speed_mps,
+                self.config.intercept_max_accel_mps2,
+            )
+    }
+
+    /// Robot time minus ball time at sample `i`.
+    fn margin_at(&self, opponent: Vector2<f64>, i: usize) -> f64 {
+        let s = self.distance_at(i);
+        let point = self.start + self.direction * s;
+        self.robot_s((opponent - point).norm()) - ball_travel_s(self.model, self.speed, s)
+    }
+
+    /// The smallest margin over the samples: the time by which the ball beats the opponent to
+    /// the best point of the path. Exact (the same value as a scan of every sample), but blocks
+    /// that cannot hold the minimum are skipped: over a block the opponent is at least its
+    /// distance to the block's segment away, and the ball is there at the latest at the
+    /// block's last sample (ball time grows along the path, robot time with distance), so
+    /// robot time at that distance minus ball time at the block's end bounds every margin in
+    /// the block from below. The scan starts at the sample nearest the opponent, where the
+    /// minimum usually is, so most blocks are skipped.
+    fn min_margin(&self, opponent: Vector2<f64>) -> f64 {
+        let along = (opponent - self.start).dot(&self.direction);
+        let nearest = (along.clamp(0.0, self.length) / self.length * self.steps as f64).round();
+        let mut best = self.margin_at(opponent, (nearest as usize).min(self.steps));
+        for first in (0..=self.steps).step_by(BLOCK_SAMPLES) {
+            let last = (first + BLOCK_SAMPLES - 1).min(self.steps);
+            let (s0, s1) = (self.distance_at(first), self.distance_at(last));
+            let foot = along.clamp(s0, s1);
+            let to_block = (opponent - (self.start + self.direction * foot)).norm();
+            let bound =
+                self.robot_s(to_block - BOUND_SLACK_M) - ball_travel_s(self.model, self.speed, s1);
+            if bound > best {
+                continue;
+            }
+            for i in first..=last {
+                best = best.min(self.margin_at(opponent, i));
+            }
+        }
+        best
+    }
 }
 
 #[cfg(test)]
@@ -275,5 +343,46 @@ mod tests {
         let e_open = evaluate_shot(&open, PASSER, 1.0, &config);
         assert!(e_open > e_guarded, "{e_open} {e_guarded}");
         assert!(e_open > 0.9, "{e_open}");
+    }
+
+    #[test]
+    fn the_bounded_search_finds_the_same_minimum_as_a_full_scan() {
+        // Paths of every length from every side, opponents anywhere on and around the field,
+        // both ball speeds of the config: the skipped blocks never hold the minimum, so the
+        // result is bit-identical to scanning every sample.
+        use rand::{RngExt, SeedableRng};
+        let config = LabelConfig::default();
+        let geometry = Division::A.geometry();
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(7);
+        let point = |rng: &mut rand_pcg::Pcg64| {
+            Vector2::new(rng.random_range(-7.0..7.0), rng.random_range(-5.0..5.0))
+        };
+        for case in 0..4000 {
+            let (start, to, opponent) = (point(&mut rng), point(&mut rng), point(&mut rng));
+            let length = (to - start).norm();
+            let speed = if case % 2 == 0 {
+                config.pass_speed_mps
+            } else {
+                config.shot_speed_mps
+            };
+            let path = Path {
+                start,
+                direction: (to - start) / length,
+                length,
+                steps: (length / PATH_STEP_M).ceil().max(1.0) as usize,
+                speed,
+                reach: geometry.max_robot_radius_m + geometry.ball_radius_m,
+                model: &geometry.ball_model,
+                config: &config,
+            };
+            let scan = (0..=path.steps)
+                .map(|i| path.margin_at(opponent, i))
+                .fold(f64::INFINITY, f64::min);
+            assert_eq!(
+                path.min_margin(opponent).to_bits(),
+                scan.to_bits(),
+                "case {case}"
+            );
+        }
     }
 }
