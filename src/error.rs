@@ -143,6 +143,9 @@ pub enum WarningKind {
     Unsupported,
     /// Geometry or other context had to be guessed.
     Assumption,
+    /// The analysis met something it reports rather than hides: a recording gap that ended
+    /// the open events, robots without headings, a possession it could not label.
+    Analysis,
 }
 
 impl WarningKind {
@@ -192,6 +195,9 @@ pub struct Diagnostics {
     /// MCAP chunks that did not decompress or failed their CRC: their messages after the damage
     /// (all of them, on a CRC mismatch) are lost; the other chunks are still read.
     pub corrupt_chunks: u64,
+    /// Possessions the labeller found but could not label (no frame shows them): missing
+    /// from the labels, so counted as skipped data.
+    pub unlabelled_possessions: u64,
 }
 
 impl Diagnostics {
@@ -239,7 +245,10 @@ impl Diagnostics {
 
     /// Whether any warning means data was skipped.
     pub fn lost_data(&self) -> bool {
-        self.skipped_messages > 0 || self.truncated || self.corrupt_chunks > 0
+        self.skipped_messages > 0
+            || self.truncated
+            || self.corrupt_chunks > 0
+            || self.unlabelled_possessions > 0
     }
 
     /// A one-line summary of the data that was skipped, if any.
@@ -260,6 +269,13 @@ impl Diagnostics {
                 "{} corrupt MCAP chunk{} partly or wholly skipped",
                 self.corrupt_chunks,
                 if self.corrupt_chunks == 1 { "" } else { "s" }
+            ));
+        }
+        if self.unlabelled_possessions > 0 {
+            parts.push(format!(
+                "{} possession{} could not be labelled",
+                self.unlabelled_possessions,
+                if self.unlabelled_possessions == 1 { "" } else { "s" }
             ));
         }
         if let Some(status) = self.end_status {

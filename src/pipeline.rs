@@ -4,12 +4,14 @@
 use std::path::Path;
 
 use crate::config::Config;
-use crate::error::Diagnostics;
+use crate::error::{Diagnostics, WarningKind};
 use crate::events::crosscheck::{CrossCheckSummary, RefereeCrossCheck};
+use crate::events::heading::{HeadingWatch, MISSING_HEADINGS_WARNING};
 use crate::events::team_possession::{TeamPossession, TeamPossessionTime};
 use crate::events::{Event, EventDetector};
 use crate::input::Message;
 use crate::input::{MessageStream, OpenOptions, open};
+use crate::labels::labeler::NEAREST_FRAME_S;
 use crate::labels::{Labeler, PossessionLabel};
 use crate::world::{Frame, FrameBuilder};
 
@@ -92,13 +94,18 @@ pub fn label_log(
     );
     let mut events = Vec::new();
     let mut teams = (String::new(), String::new());
-    let diagnostics = stream_frames(
+    let mut headings = HeadingWatch::default();
+    let mut analysis = Vec::new();
+    let mut diagnostics = stream_frames(
         path,
         options,
         config,
         on_progress,
         &mut |_| {},
-        &mut |frame| {
+        &mut |mut frame| {
+            if headings.push(&mut frame) {
+                analysis.push(MISSING_HEADINGS_WARNING.to_owned());
+            }
             detector.push(&frame, &mut events);
             if !frame.referee.yellow_name.is_empty() {
                 teams = (
@@ -116,8 +123,24 @@ pub fn label_log(
     for event in events.drain(..) {
         labeler.push_event(&event);
     }
+    let labels = labeler.finish();
+    for missing in labeler.unlabelled() {
+        diagnostics.unlabelled_possessions += 1;
+        analysis.push(format!(
+            "the possession of {} {} from {:.3} to {:.3} s could not be labelled: {} (nearest \
+             frame allowed {NEAREST_FRAME_S} s away)",
+            missing.robot.team.name(),
+            missing.robot.id,
+            missing.t_start_s,
+            missing.t_end_s,
+            missing.reason,
+        ));
+    }
+    for message in analysis {
+        diagnostics.warn(WarningKind::Analysis, None, message);
+    }
     Ok(LabelRun {
-        labels: labeler.finish(),
+        labels,
         diagnostics,
         teams,
     })
@@ -146,7 +169,9 @@ pub fn detect_events(
     let mut crosscheck = RefereeCrossCheck::default();
     let mut team_possession = TeamPossession::default();
     let mut events = Vec::new();
-    let diagnostics = stream_frames(
+    let mut headings = HeadingWatch::default();
+    let mut analysis = Vec::new();
+    let mut diagnostics = stream_frames(
         path,
         options,
         config,
@@ -156,12 +181,18 @@ pub fn detect_events(
             Message::Tracker(packet) => crosscheck.push_tracker(packet),
             _ => {}
         },
-        &mut |frame| {
+        &mut |mut frame| {
+            if headings.push(&mut frame) {
+                analysis.push(MISSING_HEADINGS_WARNING.to_owned());
+            }
             team_possession.push(&frame, &config.events);
             detector.push(&frame, &mut events);
         },
     )?;
     detector.finish(&mut events);
+    for message in analysis {
+        diagnostics.warn(WarningKind::Analysis, None, message);
+    }
     for event in &events {
         crosscheck.push_event(event);
     }

@@ -19,3 +19,6 @@ mod it_stats;
 
 #[path = "it_labels.rs"]
 mod it_labels;
+
+#[path = "it_kick_speed.rs"]
+mod it_kick_speed;

@@ -92,3 +92,88 @@ fn maneuvers_and_threat_match_the_ground_truth_of_match_11v11() {
     assert!(maneuver >= 0.90, "maneuver accuracy {maneuver}");
     assert!(threat >= 0.95, "threat agreement {threat}");
 }
+
+/// Bands of E(p_t) for the reliability table; the first is the SDA's D-M region (E ≤ δ = 0.1).
+const E_BANDS: [(f64, f64); 5] = [
+    (0.0, 0.1),
+    (0.1, 0.3),
+    (0.3, 0.6),
+    (0.6, 0.9),
+    (0.9, 1.0),
+];
+
+/// (passes, completed) per band of E at the kick, over every kick aimed as a pass.
+fn reliability(name: &str) -> [(usize, usize); 5] {
+    let run = label_log(
+        &reference(name),
+        &OpenOptions::default(),
+        &Config::default(),
+        &mut |_, _| {},
+    )
+    .expect("labels");
+    // What δ = 0.1 selects: possessions whose E at the start sends the SDA to D-M.
+    let delta = Config::default().labels.delta;
+    let low: Vec<&PossessionLabel> = run.labels.iter().filter(|l| l.e_at_start <= delta).collect();
+    let completed = |ls: &[&PossessionLabel]| {
+        ls.iter().filter(|l| l.pass_outcome == "completed").count()
+    };
+    let all: Vec<&PossessionLabel> = run.labels.iter().collect();
+    eprintln!(
+        "{name}: E at start ≤ δ = {delta}: {}/{} possessions (SDA → D-M), {} of them ended in a \
+         completed pass; of all possessions {} did",
+        low.len(),
+        all.len(),
+        completed(&low),
+        completed(&all),
+    );
+    let mut bands = [(0usize, 0usize); 5];
+    for label in run.labels.iter().filter(|l| l.kick_target == "pass") {
+        let e = label.e_at_kick;
+        assert!((0.0..=1.0).contains(&e), "E = {e} outside [0, 1]: {label:?}");
+        let band = E_BANDS
+            .iter()
+            .position(|&(lo, hi)| e <= hi && (e > lo || lo == 0.0))
+            .unwrap();
+        bands[band].0 += 1;
+        bands[band].1 += usize::from(label.pass_outcome == "completed");
+    }
+    bands
+}
+
+#[test]
+fn e_is_calibrated_completed_passes_rise_with_it() {
+    let mut total = [(0usize, 0usize); 5];
+    for name in ["short-6v6.log", "match-11v11.log.gz"] {
+        let bands = reliability(name);
+        for (t, b) in total.iter_mut().zip(bands) {
+            t.0 += b.0;
+            t.1 += b.1;
+        }
+        eprintln!("{name}: passes (completed/all) per band of E at the kick: {bands:?}");
+    }
+    eprintln!("reliability of E at the kick (both logs):");
+    for ((lo, hi), (n, done)) in E_BANDS.iter().zip(total) {
+        let share = if n > 0 { done as f64 / n as f64 } else { f64::NAN };
+        eprintln!("  E in ({lo:.1}, {hi:.1}]: {done}/{n} completed = {share:.2}");
+    }
+    // The property a probability must have: passes it rates above 0.3 complete more often
+    // than those it rates at or below 0.3.
+    let (low, high) = total.iter().enumerate().fold(
+        ((0usize, 0usize), (0usize, 0usize)),
+        |(low, high), (i, &(n, done))| {
+            if E_BANDS[i].1 <= 0.3 {
+                ((low.0 + n, low.1 + done), high)
+            } else {
+                (low, (high.0 + n, high.1 + done))
+            }
+        },
+    );
+    assert!(high.0 > 0, "no pass rated above 0.3");
+    let share = |(n, done): (usize, usize)| done as f64 / n.max(1) as f64;
+    assert!(
+        low.0 == 0 || share(high) > share(low),
+        "completed share {:.2} above E = 0.3 vs {:.2} below",
+        share(high),
+        share(low)
+    );
+}

@@ -8,7 +8,7 @@ use std::path::Path;
 use proptest::prelude::*;
 use ssl_skills::error::{LogError, Position, WarningKind};
 use ssl_skills::input::read_ahead::ReadAhead;
-use ssl_skills::input::summary::{Summary, SummaryBuilder};
+use ssl_skills::input::summary::{GapSource, Summary, SummaryBuilder};
 use ssl_skills::input::{
     LogReader, LogWriter, MessageStream, OpenOptions, RawRecord, TimeWindow, WriteOptions, open,
 };
@@ -90,6 +90,15 @@ fn match_11v11_counts_match_its_readme() {
         (summary.recorded_s - 305.6).abs() < 0.05,
         "{}",
         summary.recorded_s
+    );
+    // The one gap of a second or more is the unrecorded 300 s half-time break (README), in
+    // the tracker frames the world model uses.
+    assert_eq!(summary.gap_count, 1, "{:?}", summary.gaps);
+    assert_eq!(summary.gaps[0].source, GapSource::Tracker);
+    assert!(
+        (summary.gaps[0].duration_s - 300.0).abs() < 0.1,
+        "{:?}",
+        summary.gaps
     );
     assert_eq!(
         summary.stages.first().map(String::as_str),

@@ -81,6 +81,37 @@ fn thousands(n: u64) -> String {
     out
 }
 
+/// How many gaps the table lists (JSON lists them all).
+const GAPS_IN_TABLE: usize = 20;
+
+/// `gaps` lines: every stretch of a second or more without world-state messages.
+fn write_gaps(out: &mut String, summary: &Summary) {
+    let Some(first) = summary.gaps.first() else {
+        let _ = writeln!(out, "  gaps       none of 1 s or more");
+        return;
+    };
+    let source = serde_json::to_value(first.source)
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_owned))
+        .unwrap_or_default();
+    let _ = writeln!(
+        out,
+        "  gaps       {} of 1 s or more without {source} frames (no events across them)",
+        summary.gap_count
+    );
+    for gap in summary.gaps.iter().take(GAPS_IN_TABLE) {
+        let _ = writeln!(
+            out,
+            "    {:.3}–{:.3} s ({:.3} s)",
+            gap.start_s, gap.end_s, gap.duration_s
+        );
+    }
+    let hidden = summary.gap_count.saturating_sub(GAPS_IN_TABLE as u64);
+    if hidden > 0 {
+        let _ = writeln!(out, "    … and {hidden} more (`--format json` lists them)");
+    }
+}
+
 fn table(summary: &Summary) -> String {
     let mut out = String::new();
     let mcap = summary.format == InputFormat::Mcap;
@@ -108,6 +139,7 @@ fn table(summary: &Summary) -> String {
         String::new()
     };
     let _ = writeln!(out, "  duration   {:.3} s{recorded}", summary.duration_s);
+    write_gaps(&mut out, summary);
     let _ = writeln!(out, "  messages   {}", thousands(summary.messages.total));
     for (name, count) in summary.messages.by_type.entries() {
         if count == 0 {

@@ -8,6 +8,7 @@ pub mod contact;
 pub mod crosscheck;
 pub mod detector;
 pub mod field;
+pub mod heading;
 pub mod kinematics;
 pub mod team_possession;
 pub mod types;

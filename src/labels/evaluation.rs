@@ -5,10 +5,16 @@
 //! - **open**: for a pass, the fraction of the receiver's catch window (its body width seen from
 //!   the ball) not shadowed by opponents between; for a shot, the widest open part of the goal
 //!   mouth, `min(open angle / open_angle_full_rad, 1)` (TIGERs `AngleRangeRater`);
-//! - **no-interception**: the product over opponents of `σ(margin)`, where margin is the time
-//!   by which the ball beats the opponent to the best point of the path (the opponent reacts,
-//!   then accelerates from rest; the ball follows the two-phase model) and σ a logistic of width
-//!   `intercept_margin_width_s` (Thunderbots `ratePass`);
+//! - **no-interception**: the smallest over opponents of `σ(margin)` — the most dangerous
+//!   opponent decides, as in TIGERs' `PassInterceptionMovingRobotRater` (min over opponents)
+//!   and Thunderbots' `ratePassEnemyRisk` (1 − the largest risk) — where margin is the time by
+//!   which the ball beats the opponent to the best point of the path (the opponent reacts, then
+//!   accelerates from rest; the ball follows the two-phase model) and σ a logistic of width
+//!   `intercept_margin_width_s` (Thunderbots `ratePass`). The margin is clamped to ± that
+//!   width, so the factor stays in [σ(−w), σ(w)] = [3.4e-4, 0.99966]: the opponent model
+//!   (instant reaction, straight-line full acceleration) resolves nothing beyond a logistic
+//!   width, and a product of per-opponent factors without that floor fell to 1e-45 for passes
+//!   that were completed;
 //! - **distance**: `1 − σ(d; distance_half_m, distance_width_m)`, longer passes are harder.
 //!
 //! No I/O: the online executor calls the same functions.
@@ -148,7 +154,8 @@ fn open_angle_unblocked(start: Vector2<f64>, a: Vector2<f64>, b: Vector2<f64>) -
     u.angle(&v)
 }
 
-/// The probability that no opponent reaches the path `start`–`to` before the ball.
+/// The probability that no opponent reaches the path `start`–`to` before the ball: that the
+/// most dangerous one does not (see the module documentation).
 fn no_interception(
     world: &Frame,
     from: RobotKey,
@@ -180,9 +187,10 @@ fn no_interception(
                     robot_s - ball_s
                 })
                 .fold(f64::INFINITY, f64::min);
-            sigmoid(margin, 0.0, config.intercept_margin_width_s)
+            let width = config.intercept_margin_width_s;
+            sigmoid(margin.clamp(-width, width), 0.0, width)
         })
-        .product()
+        .fold(1.0, f64::min)
 }
 
 #[cfg(test)]
@@ -282,5 +290,42 @@ mod tests {
         let e_open = evaluate_shot(&open, PASSER, 1.0, &config);
         assert!(e_open > e_guarded, "{e_open} {e_guarded}");
         assert!(e_open > 0.9, "{e_open}");
+    }
+
+    #[test]
+    fn many_close_opponents_do_not_make_it_underflow() {
+        // A 7 m pass along +x with eleven opponents beside the receiver, off the lane (1 m to
+        // its side, so nobody shadows it): each could reach the end of the path seconds before
+        // the 4 m/s ball. A product of per-opponent factors fell to ~1e-90 here.
+        let config = LabelConfig::default();
+        let mut robots = vec![robot(Team::Yellow, 1, 0.0, 0.0)];
+        robots.extend((0..11).map(|i| robot(Team::Blue, i, 6.0 + 0.1 * f64::from(i), -1.0)));
+        let e = evaluate_pass(&world(robots), PASSER, Vector2::new(7.0, 0.0), &config);
+        // Floor: σ(−1 s) = 1 / (1 + e^8) for the worst opponent, times the distance factor
+        // and a fully open window.
+        let floor = 1.0 / (1.0 + 8f64.exp()) * (1.0 - sigmoid(7.0, 6.0, 3.0));
+        assert!(e >= floor * (1.0 - 1e-9) && e <= 1.0, "{e} vs {floor}");
+    }
+
+    #[test]
+    fn the_most_dangerous_opponent_decides() {
+        // One opponent near the lane; a second, far from it, changes nothing.
+        let config = LabelConfig::default();
+        let to = Vector2::new(3.0, 0.0);
+        let one = world(vec![
+            robot(Team::Yellow, 1, 0.0, 0.0),
+            robot(Team::Blue, 5, 1.5, 0.8),
+        ]);
+        let two = world(vec![
+            robot(Team::Yellow, 1, 0.0, 0.0),
+            robot(Team::Blue, 5, 1.5, 0.8),
+            robot(Team::Blue, 6, 1.5, 2.5),
+        ]);
+        let (e1, e2) = (
+            evaluate_pass(&one, PASSER, to, &config),
+            evaluate_pass(&two, PASSER, to, &config),
+        );
+        assert!(e1 > 0.5 && e1 < 0.99, "{e1}");
+        assert!((e1 - e2).abs() < 1e-12, "{e1} {e2}");
     }
 }

@@ -1,6 +1,11 @@
 //! [`Labeler`]: labels every possession as the event detector settles it, from the frames it
 //! spanned. Push frames and events in order; frames are kept only for the last
 //! [`FRAME_BUFFER_S`] seconds, so memory stays bounded whatever the length of the match.
+//!
+//! A possession that begins and ends between two frames (a one-touch redirect, a kick
+//! back-dated before the frame that saw the gain) keeps its start and end and is labelled
+//! from the nearest frame; one that no frame within [`NEAREST_FRAME_S`] shows is never
+//! dropped silently: it is listed in [`Labeler::unlabelled`].
 
 use std::collections::VecDeque;
 
@@ -19,6 +24,21 @@ use crate::world::{Frame, RobotKey, Team};
 /// How many seconds of frames are kept for possessions still open. Longer than any possession
 /// the league's rules allow without a kick (the ball may not be held for long).
 pub const FRAME_BUFFER_S: f64 = 30.0;
+
+/// A possession that no frame lies within is labelled from the nearest frame that shows the
+/// ball and the robot, if that frame is at most this far (s) from the possession: the world
+/// model does not extrapolate a tracker frame further either (`world::tracker`), and at 60 Hz
+/// six frames fit in it.
+pub const NEAREST_FRAME_S: f64 = 0.1;
+
+/// A possession the labeller could not label, and why.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Unlabelled {
+    pub robot: RobotKey,
+    pub t_start_s: f64,
+    pub t_end_s: f64,
+    pub reason: &'static str,
+}
 
 /// The target p_t of a possession.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -42,6 +62,7 @@ pub struct Labeler {
     frames: VecDeque<Frame>,
     pending: Vec<Pending>,
     labels: Vec<PossessionLabel>,
+    unlabelled: Vec<Unlabelled>,
 }
 
 impl Labeler {
@@ -53,6 +74,7 @@ impl Labeler {
             frames: VecDeque::new(),
             pending: Vec::new(),
             labels: Vec::new(),
+            unlabelled: Vec::new(),
         }
     }
 
@@ -72,22 +94,14 @@ impl Labeler {
     pub fn push_event(&mut self, event: &Event) {
         match event {
             Event::Possession(possession) => {
-                let frames: Vec<Frame> = self
-                    .frames
-                    .iter()
-                    .filter(|f| {
-                        f.t_s >= possession.t_start_s - 1e-9 && f.t_s <= possession.t_end_s + 1e-9
-                    })
-                    .cloned()
-                    .collect();
+                let frames = self.frames_of(possession);
                 if possession.kick.is_some() {
                     self.pending.push(Pending {
                         possession: possession.clone(),
                         frames,
                     });
                 } else {
-                    let label = self.label(possession, &frames, None);
-                    self.labels.extend(label);
+                    self.add_label(possession, &frames, None);
                 }
             }
             Event::Kick(kick) => {
@@ -97,26 +111,71 @@ impl Labeler {
                     .position(|p| p.possession.kick == Some(kick.index))
                 {
                     let pending = self.pending.swap_remove(i);
-                    let label = self.label(&pending.possession, &pending.frames, Some(kick));
-                    self.labels.extend(label);
+                    self.add_label(&pending.possession, &pending.frames, Some(kick));
                 }
             }
             Event::Touch(_) => {}
         }
     }
 
-    /// Labels what is still waiting and returns every label in start order.
-    pub fn finish(mut self) -> Vec<PossessionLabel> {
+    /// The possessions that could not be labelled so far (each also ended up in no label).
+    pub fn unlabelled(&self) -> &[Unlabelled] {
+        &self.unlabelled
+    }
+
+    /// Labels what is still waiting (a possession ended by a kick whose path never ended) and
+    /// returns every label in start order; see [`Self::unlabelled`] for what could not be.
+    pub fn finish(&mut self) -> Vec<PossessionLabel> {
         for pending in std::mem::take(&mut self.pending) {
-            let label = self.label(&pending.possession, &pending.frames, None);
-            self.labels.extend(label);
+            self.add_label(&pending.possession, &pending.frames, None);
         }
         self.labels.sort_by(|a, b| {
             a.log_time_start_ns
                 .cmp(&b.log_time_start_ns)
                 .then(a.robot_id.cmp(&b.robot_id))
         });
-        self.labels
+        std::mem::take(&mut self.labels)
+    }
+
+    /// The frames a possession spans that show the ball and the possessor; for a possession
+    /// between two frames, the nearest such frame within [`NEAREST_FRAME_S`].
+    fn frames_of(&self, possession: &Possession) -> Vec<Frame> {
+        let usable = |f: &&Frame| f.ball.is_some() && f.robot(possession.robot).is_some();
+        let within: Vec<Frame> = self
+            .frames
+            .iter()
+            .filter(|f| f.t_s >= possession.t_start_s - 1e-9 && f.t_s <= possession.t_end_s + 1e-9)
+            .filter(usable)
+            .cloned()
+            .collect();
+        if !within.is_empty() {
+            return within;
+        }
+        let off = |f: &Frame| {
+            (possession.t_start_s - f.t_s)
+                .max(f.t_s - possession.t_end_s)
+                .max(0.0)
+        };
+        self.frames
+            .iter()
+            .filter(usable)
+            .filter(|f| off(f) <= NEAREST_FRAME_S)
+            .min_by(|a, b| off(a).total_cmp(&off(b)))
+            .cloned()
+            .into_iter()
+            .collect()
+    }
+
+    fn add_label(&mut self, possession: &Possession, frames: &[Frame], kick: Option<&Kick>) {
+        match self.label(possession, frames, kick) {
+            Some(label) => self.labels.push(label),
+            None => self.unlabelled.push(Unlabelled {
+                robot: possession.robot,
+                t_start_s: possession.t_start_s,
+                t_end_s: possession.t_end_s,
+                reason: "no frame near it shows the ball and the robot",
+            }),
+        }
     }
 
     fn target_point(target: Target, frame: &Frame) -> Option<Vector2<f64>> {
@@ -161,10 +220,7 @@ impl Labeler {
         kick: Option<&Kick>,
     ) -> Option<PossessionLabel> {
         let robot = possession.robot;
-        let with_ball: Vec<&Frame> = frames
-            .iter()
-            .filter(|f| f.ball.is_some() && f.robot(robot).is_some())
-            .collect();
+        let with_ball: Vec<&Frame> = frames.iter().collect();
         let start = *with_ball.first()?;
         let target = match kick.map(|k| (k.target, k.intended_receiver)) {
             Some((KickTarget::Pass, Some(receiver))) => Target::Teammate(receiver),
@@ -263,5 +319,100 @@ impl Labeler {
             y_end_m: possession.end_pos.y,
             side,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::events::{PossessionEnd, PossessionStart};
+    use crate::world::{BallState, RefereeState, RobotState, geometry::Division};
+
+    const A: RobotKey = RobotKey {
+        team: Team::Yellow,
+        id: 1,
+    };
+
+    /// A frame at `t` with A holding the ball at the origin's front.
+    fn frame(t: f64) -> Frame {
+        Frame {
+            log_time_ns: (t * 1e9).round() as i64,
+            t_s: t,
+            ball: Some(BallState {
+                pos: Vector2::new(0.1115, 0.0),
+                vel: Vector2::zeros(),
+                height_m: None,
+                visible: true,
+            }),
+            robots: vec![RobotState {
+                key: A,
+                pos: Vector2::zeros(),
+                theta_rad: 0.0,
+                vel: Vector2::zeros(),
+                omega_radps: 0.0,
+                visible: true,
+            }],
+            referee: RefereeState {
+                running: true,
+                ..RefereeState::default()
+            },
+            geometry: Division::A.geometry(),
+        }
+    }
+
+    fn possession(t_start_s: f64, t_end_s: f64) -> Possession {
+        Possession {
+            robot: A,
+            t_start_s,
+            t_end_s,
+            log_time_start_ns: (t_start_s * 1e9).round() as i64,
+            log_time_end_ns: (t_end_s * 1e9).round() as i64,
+            start: PossessionStart::Collected,
+            end: PossessionEnd::Lost,
+            start_pos: Vector2::new(0.1115, 0.0),
+            end_pos: Vector2::new(0.1115, 0.0),
+            kick: None,
+            taken_by: None,
+        }
+    }
+
+    fn labeler() -> Labeler {
+        Labeler::new("m", EventConfig::default(), LabelConfig::default())
+    }
+
+    #[test]
+    fn a_possession_between_two_frames_keeps_its_times_and_is_labelled() {
+        let mut labeler = labeler();
+        for k in 0..=120 {
+            labeler.push_frame(frame(f64::from(k) / 60.0));
+        }
+        // 1.005–1.010 s lies between the frames at 1.0 and 1.0167 s.
+        labeler.push_event(&Event::Possession(possession(1.005, 1.010)));
+        let labels = labeler.finish();
+        assert!(labeler.unlabelled().is_empty());
+        assert_eq!(labels.len(), 1);
+        assert_eq!((labels[0].t_start_s, labels[0].t_end_s), (1.005, 1.010));
+        assert_eq!(labels[0].robot_id, 1);
+    }
+
+    #[test]
+    fn a_possession_no_frame_shows_is_listed_not_dropped() {
+        let mut labeler = labeler();
+        // Frames up to 1 s, then none until 3 s (a recording gap).
+        for k in (0..=60).chain(180..=200) {
+            labeler.push_frame(frame(f64::from(k) / 60.0));
+        }
+        labeler.push_event(&Event::Possession(possession(2.0, 2.05)));
+        let labels = labeler.finish();
+        assert!(labels.is_empty());
+        assert_eq!(
+            labeler.unlabelled(),
+            &[Unlabelled {
+                robot: A,
+                t_start_s: 2.0,
+                t_end_s: 2.05,
+                reason: "no frame near it shows the ball and the robot",
+            }]
+        );
     }
 }

@@ -411,3 +411,150 @@ pub fn frames<I: IntoIterator<Item = LogMessage>>(
         done: false,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use nalgebra::Vector2;
+
+    use super::*;
+    use crate::error::Position;
+    use crate::proto;
+
+    /// Receive clock of the tests: Unix second 1000 is world time 0.
+    const EPOCH_S: f64 = 1000.0;
+
+    fn at(t: f64, i: u64, message: Message) -> LogMessage {
+        LogMessage {
+            position: Position {
+                byte: i * 100,
+                message: i,
+            },
+            receive_ns: ((EPOCH_S + t) * 1e9).round() as i64,
+            message,
+        }
+    }
+
+    fn tracker(t: f64, i: u64, ball: (f32, f32, f32)) -> LogMessage {
+        let v3 = |x: f32, y: f32| proto::Vector3 {
+            x: Some(x),
+            y: Some(y),
+            z: Some(0.0),
+        };
+        let packet = proto::TrackerWrapperPacket {
+            uuid: Some("u".into()),
+            source_name: Some("t".into()),
+            tracked_frame: Some(proto::TrackedFrame {
+                frame_number: Some(i as u32),
+                timestamp: Some(EPOCH_S + t),
+                balls: vec![proto::TrackedBall {
+                    pos: Some(v3(ball.0, ball.1)),
+                    vel: Some(v3(ball.2, 0.0)),
+                    visibility: Some(1.0),
+                }],
+                robots: vec![proto::TrackedRobot {
+                    robot_id: Some(proto::RobotId {
+                        id: Some(3),
+                        team: Some(1),
+                    }),
+                    pos: Some(proto::Vector2 {
+                        x: Some(-1.0),
+                        y: Some(0.0),
+                    }),
+                    orientation: Some(0.3),
+                    vel: None,
+                    vel_angular: None,
+                    visibility: Some(1.0),
+                }],
+                kicked_ball: None,
+                capabilities: Vec::new(),
+            }),
+        };
+        at(t, i, Message::Tracker(Box::new(packet)))
+    }
+
+    /// Frames of tracker packets at 60 Hz over `[0, 95]` s except `silent`, with the ball
+    /// rolling at 1 m/s from x = 0 before the gap and resting at (3, 1) after it; the referee
+    /// sends at 10 Hz throughout when `referee_through`.
+    fn frames_around_gap(silent: std::ops::Range<f64>, referee_through: bool) -> Vec<Frame> {
+        let config = WorldConfig {
+            source: SourceChoice::Tracker,
+            ..WorldConfig::default()
+        };
+        let mut builder = FrameBuilder::new(config);
+        let mut out = Vec::new();
+        let (mut i, mut k) = (0u64, 0u32);
+        loop {
+            let t = f64::from(k) / 60.0;
+            if t > 95.0 {
+                break;
+            }
+            let in_gap = silent.contains(&t);
+            if !in_gap {
+                let ball = if t < silent.start {
+                    (t as f32, 0.0, 1.0)
+                } else {
+                    (3.0, 1.0, 0.0)
+                };
+                builder.push(&tracker(t, i, ball));
+                i += 1;
+            }
+            if k % 6 == 0 && (referee_through || !in_gap) {
+                let referee = proto::Referee::default();
+                builder.push(&at(t + 0.001, i, Message::Referee(Box::new(referee))));
+                i += 1;
+            }
+            while let Some(frame) = builder.pop_frame() {
+                out.push(frame);
+            }
+            k += 1;
+        }
+        builder.finish();
+        while let Some(frame) = builder.pop_frame() {
+            out.push(frame);
+        }
+        out
+    }
+
+    fn assert_nothing_bridged(frames: &[Frame]) {
+        for frame in frames {
+            let t = frame.t_s;
+            if t > 2.0 + MAX_SOURCE_DELAY_S + 1e-6 && t < 87.0 - 1e-6 {
+                assert!(
+                    frame.ball.is_none() && frame.robots.is_empty(),
+                    "state inside the gap at {t}"
+                );
+            }
+            if let Some(ball) = frame.ball {
+                // Before the gap the ball was at x = t ≤ 2.1; after it, at rest at (3, 1).
+                let before = t < 2.5 && (ball.pos.x - t).abs() < 0.2 && ball.pos.y == 0.0;
+                let after = t >= 87.0 - 1e-6
+                    && (ball.pos - Vector2::new(3.0, 1.0)).norm() < 1e-6
+                    && ball.vel.norm() < 1e-6;
+                assert!(before || after, "t = {t}: ball {ball:?}");
+            }
+        }
+        let first_after = frames
+            .iter()
+            .find(|f| f.t_s >= 87.0 - 1e-6 && f.ball.is_some())
+            .expect("frames after the gap");
+        assert!(first_after.t_s < 87.0 + 0.05, "{}", first_after.t_s);
+    }
+
+    #[test]
+    fn an_85_s_gap_in_the_tracker_is_neither_interpolated_nor_extrapolated() {
+        // The referee keeps sending: frames are made, but without a ball or robots.
+        let frames = frames_around_gap(2.0..87.0, true);
+        assert_nothing_bridged(&frames);
+        assert!(frames.iter().any(|f| f.t_s > 10.0 && f.t_s < 80.0));
+    }
+
+    #[test]
+    fn an_85_s_silence_makes_no_frames() {
+        let frames = frames_around_gap(2.0..87.0, false);
+        assert_nothing_bridged(&frames);
+        assert!(
+            !frames.iter().any(|f| f.t_s > 2.5 && f.t_s < 86.9),
+            "frames inside a recording gap"
+        );
+    }
+}
