@@ -5,12 +5,21 @@
 
 pub mod config;
 pub mod contact;
+pub mod continuity;
 pub mod crosscheck;
 pub mod detector;
 pub mod field;
+pub mod flight;
 pub mod heading;
+pub mod kick;
+pub mod kick_target;
 pub mod kinematics;
+pub mod moment;
+pub mod possession;
+#[cfg(test)]
+mod scenes;
 pub mod team_possession;
+pub mod touch;
 pub mod types;
 
 pub use config::EventConfig;
