@@ -123,6 +123,7 @@ pub fn label_log(
     for event in events.drain(..) {
         labeler.push_event(&event);
     }
+    analysis.extend(gap_warnings(&detector));
     let labels = labeler.finish();
     for missing in labeler.unlabelled() {
         diagnostics.unlabelled_possessions += 1;
@@ -144,6 +145,30 @@ pub fn label_log(
         diagnostics,
         teams,
     })
+}
+
+/// One warning per recording gap the detector met (and one for those not kept).
+fn gap_warnings(detector: &EventDetector) -> Vec<String> {
+    let mut warnings: Vec<String> = detector
+        .gaps()
+        .iter()
+        .map(|gap| {
+            format!(
+                "recording gap: no ball or robot from {:.3} s to {:.3} s ({:.1} s); whatever \
+                 was open (a kick in flight, a possession) ended at {:.3} s as `gap`, nothing \
+                 is carried across",
+                gap.from.t_s,
+                gap.to_s,
+                gap.duration_s(),
+                gap.from.t_s
+            )
+        })
+        .collect();
+    let hidden = detector.gap_count() - detector.gaps().len() as u64;
+    if hidden > 0 {
+        warnings.push(format!("{hidden} more recording gaps, handled the same way"));
+    }
+    warnings
 }
 
 /// What event detection on one input produced.
@@ -190,6 +215,7 @@ pub fn detect_events(
         },
     )?;
     detector.finish(&mut events);
+    analysis.extend(gap_warnings(&detector));
     for message in analysis {
         diagnostics.warn(WarningKind::Analysis, None, message);
     }

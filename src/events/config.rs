@@ -50,6 +50,26 @@ pub struct EventConfig {
     pub chip_height_m: f64,
     /// Two kicks closer than this (s) are one. Default 0.1 (TIGERs: kicks ≥ 0.1 s apart).
     pub kick_refractory_s: f64,
+    /// The kicker is the robot that touched or held the ball most recently within this time
+    /// (s) of the speed rise. Default 0.1: the rise shows within [`Self::kick_window_s`] of the
+    /// ball leaving the robot, and a tracker's velocity lags a kick by about another window.
+    pub kick_contact_memory_s: f64,
+    /// A speed rise is a kick only if it lasts at least this long (s): speed above
+    /// [`Self::kick_min_speed_mps`] and the ball moving away from the kicker on every frame.
+    /// Default 0.05 (three frames at 60 Hz; TIGERs `EarlyKickDetector` works on 3 samples).
+    pub kick_confirm_s: f64,
+    /// The kick speed is fitted to the ball positions of this long (s) after the rise (less
+    /// when the ball meets a robot first). Default 0.1 (six frames at 60 Hz; TIGERs'
+    /// `KickDetector` window is 5 frames, the issue asks for the first 0.1 s of flight).
+    pub kick_speed_fit_s: f64,
+    /// ... and by its end the ball must be farther than this (m) from the kicker's centre.
+    /// Default 0.16 (TIGERs `KickDetector` distance validator: a sample beyond 160 mm).
+    pub kick_leave_distance_m: f64,
+    /// A stretch longer than this (s) without any frame that shows a ball or a robot is a
+    /// recording gap: open kicks and possessions end there as `gap`. Default 0.5: the world
+    /// model's coasting limit (the vision ball filter's `max_coast_s` and the robot tracks'
+    /// `timeout_s`; the tracker path extrapolates at most 0.1 s).
+    pub recording_gap_s: f64,
     /// The shot test widens the goal mouth by this much (m) on each side. Default 0.12 (TIGERs
     /// `ShotDetection`: goal line widened by 120 mm).
     pub shot_goal_margin_m: f64,
@@ -113,6 +133,11 @@ impl Default for EventConfig {
             kick_heading_tolerance_rad: 45f64.to_radians(),
             kicker_search_m: 0.6,
             kick_refractory_s: 0.1,
+            kick_contact_memory_s: 0.1,
+            kick_confirm_s: 0.05,
+            kick_speed_fit_s: 0.1,
+            kick_leave_distance_m: 0.16,
+            recording_gap_s: 0.5,
             chip_height_m: 0.15,
             shot_goal_margin_m: 0.12,
             receiver_max_speed_mps: 3.0,

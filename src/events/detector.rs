@@ -12,12 +12,15 @@
 //!    dribbler) are reported as touches, resolve a ball in flight (the first toucher other
 //!    than the kicker is the receiver) and, with no ball in flight, move the possession.
 //!
-//! A stoppage ends whatever is open.
+//! A stoppage, a new referee command while the game runs and a recording gap
+//! ([`super::continuity`]) end whatever is open; after a gap or at the log's first frame play
+//! is already under way, so no possession is dated back to a restart command then.
 
 use nalgebra::Vector2;
 
 use super::config::EventConfig;
 use super::contact::contacts;
+use super::continuity::{Continuity, RecordingGap};
 use super::field::is_out;
 use super::flight::{
     Flight, FlightStep, left_field_outcome, reception_outcome, reception_start, settle,
@@ -43,6 +46,7 @@ pub struct EventDetector {
     running: bool,
     ball_out: bool,
     last_frame: Option<(f64, i64)>,
+    continuity: Continuity,
 }
 
 impl EventDetector {
@@ -58,6 +62,7 @@ impl EventDetector {
             running: false,
             ball_out: false,
             last_frame: None,
+            continuity: Continuity::default(),
         }
     }
 
@@ -67,6 +72,14 @@ impl EventDetector {
         let ns = frame.log_time_ns;
         self.last_frame = Some((t, ns));
         let ball_pos = frame.ball.map(|b| b.pos);
+        let breaks = self.continuity.push(frame, &self.config);
+        if let Some(gap) = breaks.gap {
+            self.stop_all(gap.from, PossessionEnd::Gap, KickOutcome::Gap, out);
+            self.running = false;
+        }
+        if breaks.ball_path_broken {
+            self.reset_motion(None);
+        }
         if !frame.referee.running {
             if self.running {
                 let at = moment(t, ns, ball_pos);
@@ -76,9 +89,16 @@ impl EventDetector {
             self.reset_motion(ball_pos);
             return;
         }
+        if self.running && breaks.command_given {
+            let at = moment(t, ns, ball_pos.or(self.previous_ball));
+            self.stop_all(at, PossessionEnd::Stopped, KickOutcome::Stopped, out);
+            self.running = false;
+        }
         if !self.running {
             self.running = true;
-            self.possession.restart_at(t, ns);
+            if self.continuity.command_seen_given() {
+                self.possession.restart_at(t, ns);
+            }
         }
         let Some(ball) = frame.ball else {
             return;
@@ -144,10 +164,21 @@ impl EventDetector {
                 }
             }
         }
-        if self.flight.is_none() {
+        if self.flight.is_none() && !self.kick_detector.is_pending() {
             self.possession.update(frame, &found, at, &self.config, out);
         }
         self.previous_ball = Some(ball.pos);
+    }
+
+    /// The recording gaps met so far (the first [`super::continuity::MAX_KEPT_GAPS`]), for
+    /// one warning each.
+    pub fn gaps(&self) -> &[RecordingGap] {
+        self.continuity.gaps()
+    }
+
+    /// How many recording gaps were met.
+    pub fn gap_count(&self) -> u64 {
+        self.continuity.gap_count()
     }
 
     /// Ends whatever is open at the end of the input.

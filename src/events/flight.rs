@@ -170,12 +170,15 @@ mod tests {
             (KickOutcome::Completed, Some(B))
         );
         assert!((kick.t_s - 0.5).abs() < DT, "kick at {}", kick.t_s);
-        assert!((kick.speed_mps - 4.0).abs() < 1e-9);
+        // The scene's ball keeps 4 m/s; the kick fit assumes it slides at 3 m/s² and corrects
+        // its mid-window speed back to the kick, 0.05 s earlier: + 0.15 m/s.
+        assert!((kick.speed_mps - 4.15).abs() < 0.01, "{}", kick.speed_mps);
         let p = possessions(&events);
         assert_eq!(p[0].robot, A);
+        // The game runs from the first frame: no restart command was seen being given.
         assert_eq!(
             (p[0].start, p[0].end),
-            (PossessionStart::Restart, PossessionEnd::Kick)
+            (PossessionStart::Collected, PossessionEnd::Kick)
         );
         assert!((p[0].t_end_s - kick.t_s).abs() < 1e-9);
         assert_eq!((p[1].robot, p[1].start), (B, PossessionStart::Received));

@@ -1,21 +1,41 @@
-//! [`KickDetector`]: when a kick starts, who kicked and how fast. A kick is a rise of the ball
-//! speed by more than [`EventConfig::kick_speed_jump_mps`] within
-//! [`EventConfig::kick_window_s`], traced back along the ball's path to the robot it left in
-//! the direction of that robot's heading; the kick time is back-extrapolated to the moment the
-//! ball left the robot's front.
+//! [`KickDetector`]: when a kick starts, who kicked and how fast.
+//!
+//! 1. **Onset**: the ball speed rises by more than [`EventConfig::kick_speed_jump_mps`] within
+//!    [`EventConfig::kick_window_s`] to between the minimum and maximum kick speed.
+//! 2. **Kicker**: the robot that touched or held the ball most recently, within the last
+//!    [`EventConfig::kick_contact_memory_s`] — before any robot further away. It must stand
+//!    behind the ball on its path (within [`EventConfig::kicker_distance_m`] of the backward
+//!    ray) and face the ball's direction (within [`EventConfig::kick_heading_tolerance_rad`]).
+//!    If it does not, the rise is no kick (a held ball's jitter, a ball squeezed between two
+//!    robots); a robot lined up behind the ball that never touched it is never the kicker.
+//! 3. **Confirmation**: over the next [`EventConfig::kick_speed_fit_s`] (or until another robot
+//!    touches the ball, but at least [`EventConfig::kick_confirm_s`]) the speed stays above
+//!    [`EventConfig::kick_min_speed_mps`] on every frame and the ball moves away from the
+//!    kicker on every frame, ending farther than [`EventConfig::kick_leave_distance_m`] from
+//!    its centre. A single-sample spike, a camera seam's alternation and a dribbled ball fail.
+//! 4. **Speed and time**: a least-squares line through the ball positions of the confirmation
+//!    window gives the speed, corrected to the kick time by the sliding deceleration; the kick
+//!    time is when that line leaves the kicker's front (robot radius + ball radius).
+//!
+//! After a kick the kicker's earlier contacts are forgotten, so the ball leaving it is not a
+//! second kick; the next kick needs a new contact.
 
 use std::collections::VecDeque;
 
 use nalgebra::Vector2;
 
 use super::config::EventConfig;
-use super::contact::angle_between;
+use super::contact::{angle_between, contacts};
 use super::moment::Moment;
 use crate::world::{BallState, Frame, RobotKey};
 
 /// The ball sits this far (m) in front of the centre of the robot that holds it: robot radius
 /// 0.09 + ball radius 0.0215 (the rules' maximum robot radius; kick back-extrapolation).
 const BALL_HELD_OFFSET_M: f64 = 0.1115;
+/// While a kick is confirmed the ball may come this much (m) closer to the kicker between two
+/// frames and still count as moving away: the vision position error (ER-Force `hasBall`,
+/// 5 mm).
+const DISTANCE_NOISE_M: f64 = 0.005;
 
 /// A kick as first seen.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -24,14 +44,31 @@ pub struct KickStart {
     /// When the ball left the kicker (back-extrapolated) and where the ball was when the rise
     /// was seen.
     pub at: Moment,
-    /// The ball's velocity when the rise was seen (m/s).
+    /// The ball's velocity at the kick (m/s): the fitted speed along the fitted direction.
     pub vel: Vector2<f64>,
 }
 
-/// The recent ball speeds and the last kick.
+/// A speed rise waiting for confirmation.
+#[derive(Clone, Debug)]
+struct Pending {
+    kicker: RobotKey,
+    onset: Moment,
+    /// Ball samples since the onset: time, position.
+    samples: Vec<(f64, Vector2<f64>)>,
+    /// Ball distance from the kicker's centre at the last sample.
+    distance_m: f64,
+    /// The kicker's centre at the onset.
+    kicker_pos: Vector2<f64>,
+}
+
+/// The recent ball speeds and contacts, the kick being confirmed and the last kick.
 #[derive(Debug)]
 pub struct KickDetector {
     speeds: VecDeque<(f64, f64)>,
+    /// Robots that touched or held the ball recently: (time, robot).
+    contacts: VecDeque<(f64, RobotKey)>,
+    previous_ball: Option<Vector2<f64>>,
+    pending: Option<Pending>,
     last_kick_s: f64,
 }
 
@@ -39,14 +76,22 @@ impl Default for KickDetector {
     fn default() -> Self {
         KickDetector {
             speeds: VecDeque::new(),
+            contacts: VecDeque::new(),
+            previous_ball: None,
+            pending: None,
             last_kick_s: f64::NEG_INFINITY,
         }
     }
 }
 
 impl KickDetector {
+    /// Whether a speed rise is being confirmed (possession should not move meanwhile).
+    pub fn is_pending(&self) -> bool {
+        self.pending.is_some()
+    }
+
     /// Takes the ball of the next frame (the game running, the ball in the field); returns the
-    /// kick that starts here, if one does.
+    /// kick confirmed here, if one is.
     pub fn push(
         &mut self,
         frame: &Frame,
@@ -54,6 +99,24 @@ impl KickDetector {
         config: &EventConfig,
     ) -> Option<KickStart> {
         let t = frame.t_s;
+        let found = contacts(
+            &frame.robots,
+            ball.pos,
+            self.previous_ball,
+            &frame.geometry,
+            config,
+        );
+        self.previous_ball = Some(ball.pos);
+        for contact in found.iter().filter(|c| c.touching || c.holds_to_keep) {
+            self.contacts.push_back((t, contact.robot));
+        }
+        while self
+            .contacts
+            .front()
+            .is_some_and(|(tc, _)| t - tc > config.kick_contact_memory_s + 1e-9)
+        {
+            self.contacts.pop_front();
+        }
         let speed = ball.vel.norm();
         self.speeds.push_back((t, speed));
         while self
@@ -62,6 +125,9 @@ impl KickDetector {
             .is_some_and(|(ts, _)| t - ts > config.kick_window_s + 1e-9)
         {
             self.speeds.pop_front();
+        }
+        if let Some(pending) = self.pending.take() {
+            return self.confirm(pending, frame, ball, &found, config);
         }
         let slowest = self
             .speeds
@@ -72,95 +138,322 @@ impl KickDetector {
             && speed <= config.kick_max_speed_mps
             && speed - slowest >= config.kick_speed_jump_mps
             && t - self.last_kick_s >= config.kick_refractory_s
-            && let Some((kicker, back_m)) = find_kicker(frame, ball.pos, ball.vel, config)
+            && let Some(kicker) = self.kicker(frame, ball, config)
+            && let Some(state) = frame.robot(kicker)
         {
-            let t_kick = t - (back_m - BALL_HELD_OFFSET_M).max(0.0) / speed;
-            let ns_kick = frame.log_time_ns - ((t - t_kick) * 1e9).round() as i64;
-            self.last_kick_s = t;
-            self.speeds.clear();
-            self.speeds.push_back((t, speed));
-            return Some(KickStart {
+            self.pending = Some(Pending {
                 kicker,
-                at: Moment {
-                    t_s: t_kick,
-                    log_time_ns: ns_kick,
+                onset: Moment {
+                    t_s: t,
+                    log_time_ns: frame.log_time_ns,
                     ball: ball.pos,
                 },
-                vel: ball.vel,
+                samples: vec![(t, ball.pos)],
+                distance_m: (ball.pos - state.pos).norm(),
+                kicker_pos: state.pos,
             });
         }
         None
     }
 
-    /// Forgets the recent speeds (a stoppage, the ball out): the next rise starts afresh.
+    /// Forgets the recent speeds, contacts and any rise being confirmed (a stoppage, the ball
+    /// out, a recording gap): the next rise starts afresh.
     pub fn reset(&mut self) {
         self.speeds.clear();
+        self.contacts.clear();
+        self.previous_ball = None;
+        self.pending = None;
+    }
+
+    /// The most recent toucher, if it stands behind the ball and faces its direction.
+    fn kicker(&self, frame: &Frame, ball: &BallState, config: &EventConfig) -> Option<RobotKey> {
+        let (_, key) = self
+            .contacts
+            .iter()
+            .rev()
+            .filter_map(|&(tc, key)| frame.robot(key).map(|r| (tc, key, (r.pos - ball.pos).norm())))
+            .max_by(|a, b| a.0.total_cmp(&b.0).then(b.2.total_cmp(&a.2)))
+            .map(|(tc, key, _)| (tc, key))?;
+        let robot = frame.robot(key)?;
+        let direction = ball.vel.try_normalize(1e-9)?;
+        let rel = robot.pos - ball.pos;
+        let back = -rel.dot(&direction);
+        let lateral = (rel + direction * back).norm();
+        let heading_ok = angle_between(robot.theta_rad, direction.y.atan2(direction.x))
+            <= config.kick_heading_tolerance_rad;
+        ((0.0..=config.kicker_search_m).contains(&back)
+            && lateral <= config.kicker_distance_m
+            && heading_ok)
+            .then_some(key)
+    }
+
+    /// One more frame of a rise being confirmed.
+    fn confirm(
+        &mut self,
+        mut pending: Pending,
+        frame: &Frame,
+        ball: &BallState,
+        found: &[super::contact::Contact],
+        config: &EventConfig,
+    ) -> Option<KickStart> {
+        let t = frame.t_s;
+        let kicker_pos = frame
+            .robot(pending.kicker)
+            .map_or(pending.kicker_pos, |r| r.pos);
+        let distance = (ball.pos - kicker_pos).norm();
+        let sustained = ball.vel.norm() >= config.kick_min_speed_mps;
+        let leaving = distance >= pending.distance_m - DISTANCE_NOISE_M;
+        // The window ends early when the ball stops or turns (it met something) or another
+        // robot touches it; it counts as a kick only if it had lasted long enough by then.
+        let ended_early = if sustained && leaving {
+            pending.samples.push((t, ball.pos));
+            pending.distance_m = distance;
+            found
+                .iter()
+                .any(|c| c.robot != pending.kicker && (c.touching || c.holds_to_gain))
+        } else {
+            true
+        };
+        let elapsed = pending.samples.last().map_or(0.0, |s| s.0) - pending.onset.t_s;
+        if elapsed + 1e-9 < config.kick_speed_fit_s && !ended_early {
+            self.pending = Some(pending);
+            return None;
+        }
+        if elapsed + 1e-9 < config.kick_confirm_s
+            || pending.distance_m < config.kick_leave_distance_m
+        {
+            return None;
+        }
+        let start = fit(&pending, config)?;
+        self.last_kick_s = pending.onset.t_s;
+        self.contacts.clear();
+        self.speeds.clear();
+        self.speeds.push_back((t, ball.vel.norm()));
+        Some(start)
     }
 }
 
-/// The robot the ball left: its backward path passes the robot's centre closely, and the
-/// ball moves along the robot's heading. Returns the robot and how far back along the
-/// path (m) it stands.
-fn find_kicker(
-    frame: &Frame,
-    ball: Vector2<f64>,
-    vel: Vector2<f64>,
-    config: &EventConfig,
-) -> Option<(RobotKey, f64)> {
-    let direction = vel.normalize();
-    let heading_of_ball = direction.y.atan2(direction.x);
-    frame
-        .robots
-        .iter()
-        .filter_map(|robot| {
-            let rel = robot.pos - ball;
-            let back = -rel.dot(&direction);
-            if !(0.0..=config.kicker_search_m).contains(&back) {
-                return None;
-            }
-            let lateral = (rel + direction * back).norm();
-            let heading_ok = angle_between(robot.theta_rad, heading_of_ball)
-                <= config.kick_heading_tolerance_rad;
-            (lateral <= config.kicker_distance_m && heading_ok)
-                .then_some((robot.key, back, lateral))
-        })
-        .min_by(|a, b| a.2.total_cmp(&b.2))
-        .map(|(key, back, _)| (key, back))
+/// The kick from a least-squares line through the confirmation window's ball positions.
+fn fit(pending: &Pending, config: &EventConfig) -> Option<KickStart> {
+    let samples = &pending.samples;
+    let first = samples.first()?.1;
+    let direction = (samples.last()?.1 - first).try_normalize(1e-9)?;
+    let n = samples.len() as f64;
+    let t_mean = samples.iter().map(|s| s.0).sum::<f64>() / n;
+    let s_of = |p: Vector2<f64>| (p - first).dot(&direction);
+    let s_mean = samples.iter().map(|s| s_of(s.1)).sum::<f64>() / n;
+    let (mut stt, mut sts) = (0.0, 0.0);
+    for &(t, p) in samples {
+        stt += (t - t_mean) * (t - t_mean);
+        sts += (t - t_mean) * (s_of(p) - s_mean);
+    }
+    if stt <= 0.0 {
+        return None;
+    }
+    let v_mean = sts / stt;
+    if v_mean <= 0.0 {
+        return None;
+    }
+    // Where the line leaves the kicker's front: its distance from the kicker's centre along
+    // the line is the held offset.
+    let centre = first + direction * s_mean;
+    let behind = (pending.kicker_pos - centre).dot(&direction);
+    let from_front = (-behind - BALL_HELD_OFFSET_M).max(0.0);
+    let t_kick = (t_mean - from_front / v_mean)
+        .min(pending.onset.t_s)
+        .max(pending.onset.t_s - config.kick_contact_memory_s);
+    let speed = v_mean + config.ball_slide_decel_mps2 * (t_mean - t_kick);
+    let ns_kick = pending.onset.log_time_ns - ((pending.onset.t_s - t_kick) * 1e9).round() as i64;
+    Some(KickStart {
+        kicker: pending.kicker,
+        at: Moment {
+            t_s: t_kick,
+            log_time_ns: ns_kick,
+            ball: pending.onset.ball,
+        },
+        vel: direction * speed,
+    })
 }
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::events::scenes::{A, B, DT, frame, kicked_ball, robot};
+    use crate::events::scenes::{A, B, C, DT, frame, robot};
+    use crate::world::RobotState;
 
-    /// Runs the kick detector alone over A's kick (4 m/s along +x at 0.5 s).
-    fn starts(robots: impl Fn() -> Vec<crate::world::RobotState>) -> Vec<KickStart> {
+    /// Runs the kick detector alone over frames at 60 Hz from 0 to `end` s.
+    fn starts(end: f64, scene: impl Fn(f64) -> Frame) -> Vec<KickStart> {
         let mut detector = KickDetector::default();
         let config = EventConfig::default();
         let mut found = Vec::new();
-        let mut t = 0.0;
-        while t <= 1.0 {
-            let f = frame(t, kicked_ball(t), robots(), true);
+        for k in 0..=(end / DT).round() as u32 {
+            let f = scene(f64::from(k) * DT);
             let ball = f.ball.unwrap();
             found.extend(detector.push(&f, &ball, &config));
-            t += DT;
         }
         found
     }
 
+    /// A ball kicked along +x from A's front (0.1115, 0) at `t0` with `v0`, sliding at
+    /// 3 m/s² (the two-phase model's first phase; TIGERs `DIV_A`).
+    fn sliding(t: f64, t0: f64, v0: f64) -> (f64, f64, f64, f64) {
+        if t < t0 {
+            return (0.1115, 0.0, 0.0, 0.0);
+        }
+        let tau = t - t0;
+        let v = (v0 - 3.0 * tau).max(0.0);
+        (0.1115 + v0 * tau - 1.5 * tau * tau, 0.0, v, 0.0)
+    }
+
+    fn holder_and(others: &[RobotState]) -> Vec<RobotState> {
+        let mut robots = vec![robot(A, 0.0, 0.0, 0.0)];
+        robots.extend_from_slice(others);
+        robots
+    }
+
     #[test]
-    fn a_kick_is_found_once_with_its_kicker_time_and_speed() {
-        let found = starts(|| vec![robot(A, 0.0, 0.0, 0.0)]);
+    fn a_kick_is_found_once_with_its_kicker_time_and_the_speed_reached() {
+        let found = starts(1.0, |t| frame(t, sliding(t, 0.5, 4.0), holder_and(&[]), true));
         assert_eq!(found.len(), 1, "{found:?}");
         assert_eq!(found[0].kicker, A);
         assert!((found[0].at.t_s - 0.5).abs() < DT, "{}", found[0].at.t_s);
-        assert!((found[0].vel.norm() - 4.0).abs() < 1e-9);
+        // A straight line through 0.1 s of a sliding ball, corrected by the known
+        // deceleration: exact up to the 60 Hz sampling.
+        assert!((found[0].vel.norm() - 4.0).abs() < 0.02, "{}", found[0].vel.norm());
     }
 
     #[test]
     fn a_robot_facing_away_is_no_kicker() {
         // B stands where A stood but faces −x: the ball leaves its back.
-        let found = starts(|| vec![robot(B, 0.0, 0.0, std::f64::consts::PI)]);
+        let found = starts(1.0, |t| {
+            frame(
+                t,
+                sliding(t, 0.5, 4.0),
+                vec![robot(B, 0.0, 0.0, std::f64::consts::PI)],
+                true,
+            )
+        });
         assert!(found.is_empty(), "{found:?}");
+    }
+
+    #[test]
+    fn the_speed_is_the_one_the_ball_reaches_not_the_first_lagging_sample() {
+        // A tracker's velocity lags a kick: 1.63 m/s on the first sample after the rise,
+        // then 3.9, while the positions show a ball leaving at 5.15 m/s.
+        let found = starts(1.0, |t| {
+            let mut ball = sliding(t, 0.5, 5.15);
+            let since = t - 0.5;
+            if (0.0..DT / 2.0).contains(&since) {
+                ball.2 = 1.63;
+            } else if (DT / 2.0..1.5 * DT).contains(&since) {
+                ball.2 = 3.9;
+            }
+            frame(t, ball, holder_and(&[]), true)
+        });
+        assert_eq!(found.len(), 1, "{found:?}");
+        assert!((found[0].vel.norm() - 5.15).abs() < 0.05, "{}", found[0].vel.norm());
+    }
+
+    #[test]
+    fn a_vision_speed_refined_after_the_kick_is_still_one_kick() {
+        // The ball filter restarts its track at 2.5 m/s and refines it to 5 m/s 58 ms later
+        // (the positions are those of a 5 m/s kick throughout).
+        let found = starts(1.0, |t| {
+            let mut ball = sliding(t, 0.5, 5.0);
+            if (0.5..0.558).contains(&t) {
+                ball.2 = 2.5;
+            }
+            frame(t, ball, holder_and(&[]), true)
+        });
+        assert_eq!(found.len(), 1, "{found:?}");
+        assert!((found[0].vel.norm() - 5.0).abs() < 0.05);
+    }
+
+    /// Velocities (m/s along x) of a dribbled ball's position jitter, repeating every six
+    /// frames: 0.39 m/s, then jumps to 1.67 m/s back toward the dribbler and forward.
+    const JITTER_MPS: [f64; 6] = [0.39, -0.39, 0.39, -1.67, -0.39, 1.67];
+
+    /// The jittering ball at frame `k`: 0.14 m ahead of A (within 3° of its heading) plus the
+    /// integrated jitter.
+    fn jittering(k: usize) -> (f64, f64, f64, f64) {
+        let offset: f64 = (0..=k % 6).map(|i| JITTER_MPS[i] * DT).sum();
+        (0.14 + offset, 0.005, JITTER_MPS[k % 6], 0.0)
+    }
+
+    #[test]
+    fn a_dribbled_balls_jitter_is_no_kick_not_even_by_an_aligned_opponent() {
+        // Opponent C stands 0.53 m beyond the ball facing A: lined up behind the ball whenever
+        // the jitter points the ball's velocity back at A.
+        let found = starts(2.0, |t| {
+            let k = (t / DT).round() as usize;
+            let c = robot(C, 0.14 + 0.53, 0.0, std::f64::consts::PI);
+            frame(t, jittering(k), holder_and(&[c]), true)
+        });
+        assert!(found.is_empty(), "{found:?}");
+    }
+
+    #[test]
+    fn a_seam_alternation_is_no_kick() {
+        // Two cameras disagree by 56 mm: the ball resting on A's dribbler is reported by one,
+        // then the other, two frames each; each switch shows as a 3.4 m/s speed for a frame.
+        let found = starts(2.0, |t| {
+            let k = (t / DT).round() as usize;
+            let side = |k: usize| [1.0, -1.0, -1.0, 1.0][k % 4];
+            let x = 0.1395 + 0.028 * side(k);
+            let vx = 0.028 * (side(k) - side(k + 3)) / DT;
+            frame(t, (x, 0.0, vx, 0.0), holder_and(&[]), true)
+        });
+        assert!(found.is_empty(), "{found:?}");
+    }
+
+    #[test]
+    fn a_single_sample_spike_is_no_kick() {
+        // One frame at 0.5 s reports the held ball moving at 3 m/s, 50 mm ahead.
+        let found = starts(1.5, |t| {
+            let spike = (t - 0.5).abs() < DT / 2.0;
+            let ball = if spike {
+                (0.1615, 0.0, 3.0, 0.0)
+            } else {
+                (0.1115, 0.0, 0.0, 0.0)
+            };
+            frame(t, ball, holder_and(&[]), true)
+        });
+        assert!(found.is_empty(), "{found:?}");
+    }
+
+    #[test]
+    fn a_dribbling_robot_speeding_up_is_no_kick() {
+        // A pushes the ball ahead and accelerates to 1.2 m/s within 50 ms: the ball's speed
+        // rises, but it stays on A's dribbler.
+        let found = starts(2.0, |t| {
+            let v = ((t - 0.5) / 0.05).clamp(0.0, 1.0) * 1.2;
+            let x = if t < 0.5 {
+                0.0
+            } else if t < 0.55 {
+                0.5 * (1.2 / 0.05) * (t - 0.5).powi(2)
+            } else {
+                0.03 + 1.2 * (t - 0.55)
+            };
+            let mut a = robot(A, x, 0.0, 0.0);
+            a.vel.x = v;
+            frame(t, (x + 0.1115, 0.0, v, 0.0), vec![a], true)
+        });
+        assert!(found.is_empty(), "{found:?}");
+    }
+
+    #[test]
+    fn the_robot_holding_the_ball_kicks_not_one_lined_up_further_away() {
+        // A dribbles with jitter, then kicks at 1.5 s; C stands lined up 0.53 m beyond.
+        let found = starts(2.0, |t| {
+            let k = (t / DT).round() as usize;
+            let ball = if t < 1.5 {
+                jittering(k)
+            } else {
+                sliding(t, 1.5, 3.0)
+            };
+            let c = robot(C, 0.14 + 0.53, 0.0, std::f64::consts::PI);
+            frame(t, ball, holder_and(&[c]), true)
+        });
+        assert_eq!(found.len(), 1, "{found:?}");
+        assert_eq!(found[0].kicker, A);
     }
 }

@@ -47,6 +47,9 @@ pub enum KickOutcome {
     Blocked,
     /// A shot that left the field outside the goal.
     Missed,
+    /// A recording gap (no state for longer than the world model coasts) cut the path: what
+    /// became of the ball is unknown.
+    Gap,
 }
 
 impl KickOutcome {
@@ -60,6 +63,7 @@ impl KickOutcome {
             KickOutcome::Saved => "saved",
             KickOutcome::Blocked => "blocked",
             KickOutcome::Missed => "missed",
+            KickOutcome::Gap => "gap",
         }
     }
 }
@@ -128,8 +132,10 @@ pub enum PossessionEnd {
     Lost,
     /// The ball left the field.
     Out,
-    /// The game was stopped.
+    /// The game was stopped, or the referee gave a new command.
     Stopped,
+    /// A recording gap cut it: what became of the ball is unknown.
+    Gap,
 }
 
 impl PossessionEnd {
@@ -140,6 +146,7 @@ impl PossessionEnd {
             PossessionEnd::Lost => "lost",
             PossessionEnd::Out => "out",
             PossessionEnd::Stopped => "stopped",
+            PossessionEnd::Gap => "gap",
         }
     }
 }
