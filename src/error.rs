@@ -275,7 +275,11 @@ impl Diagnostics {
             parts.push(format!(
                 "{} possession{} could not be labelled",
                 self.unlabelled_possessions,
-                if self.unlabelled_possessions == 1 { "" } else { "s" }
+                if self.unlabelled_possessions == 1 {
+                    ""
+                } else {
+                    "s"
+                }
             ));
         }
         if let Some(status) = self.end_status {

@@ -166,7 +166,9 @@ fn gap_warnings(detector: &EventDetector) -> Vec<String> {
         .collect();
     let hidden = detector.gap_count() - detector.gaps().len() as u64;
     if hidden > 0 {
-        warnings.push(format!("{hidden} more recording gaps, handled the same way"));
+        warnings.push(format!(
+            "{hidden} more recording gaps, handled the same way"
+        ));
     }
     warnings
 }

@@ -79,5 +79,8 @@ fn kick_speeds_agree_between_the_tracker_and_the_vision_path() {
         sum_vision / both.max(1) as f64,
     );
     assert_eq!(both, n, "every true kick found on both paths");
-    assert!(worst_pair <= 0.2, "tracker and vision differ by {worst_pair} m/s");
+    assert!(
+        worst_pair <= 0.2,
+        "tracker and vision differ by {worst_pair} m/s"
+    );
 }

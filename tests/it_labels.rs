@@ -94,13 +94,7 @@ fn maneuvers_and_threat_match_the_ground_truth_of_match_11v11() {
 }
 
 /// Bands of E(p_t) for the reliability table; the first is the SDA's D-M region (E ≤ δ = 0.1).
-const E_BANDS: [(f64, f64); 5] = [
-    (0.0, 0.1),
-    (0.1, 0.3),
-    (0.3, 0.6),
-    (0.6, 0.9),
-    (0.9, 1.0),
-];
+const E_BANDS: [(f64, f64); 5] = [(0.0, 0.1), (0.1, 0.3), (0.3, 0.6), (0.6, 0.9), (0.9, 1.0)];
 
 /// (passes, completed) per band of E at the kick, over every kick aimed as a pass.
 fn reliability(name: &str) -> [(usize, usize); 5] {
@@ -113,10 +107,13 @@ fn reliability(name: &str) -> [(usize, usize); 5] {
     .expect("labels");
     // What δ = 0.1 selects: possessions whose E at the start sends the SDA to D-M.
     let delta = Config::default().labels.delta;
-    let low: Vec<&PossessionLabel> = run.labels.iter().filter(|l| l.e_at_start <= delta).collect();
-    let completed = |ls: &[&PossessionLabel]| {
-        ls.iter().filter(|l| l.pass_outcome == "completed").count()
-    };
+    let low: Vec<&PossessionLabel> = run
+        .labels
+        .iter()
+        .filter(|l| l.e_at_start <= delta)
+        .collect();
+    let completed =
+        |ls: &[&PossessionLabel]| ls.iter().filter(|l| l.pass_outcome == "completed").count();
     let all: Vec<&PossessionLabel> = run.labels.iter().collect();
     eprintln!(
         "{name}: E at start ≤ δ = {delta}: {}/{} possessions (SDA → D-M), {} of them ended in a \
@@ -129,7 +126,10 @@ fn reliability(name: &str) -> [(usize, usize); 5] {
     let mut bands = [(0usize, 0usize); 5];
     for label in run.labels.iter().filter(|l| l.kick_target == "pass") {
         let e = label.e_at_kick;
-        assert!((0.0..=1.0).contains(&e), "E = {e} outside [0, 1]: {label:?}");
+        assert!(
+            (0.0..=1.0).contains(&e),
+            "E = {e} outside [0, 1]: {label:?}"
+        );
         let band = E_BANDS
             .iter()
             .position(|&(lo, hi)| e <= hi && (e > lo || lo == 0.0))
@@ -153,7 +153,11 @@ fn e_is_calibrated_completed_passes_rise_with_it() {
     }
     eprintln!("reliability of E at the kick (both logs):");
     for ((lo, hi), (n, done)) in E_BANDS.iter().zip(total) {
-        let share = if n > 0 { done as f64 / n as f64 } else { f64::NAN };
+        let share = if n > 0 {
+            done as f64 / n as f64
+        } else {
+            f64::NAN
+        };
         eprintln!("  E in ({lo:.1}, {hi:.1}]: {done}/{n} completed = {share:.2}");
     }
     // The property a probability must have: passes it rates above 0.3 complete more often

@@ -114,8 +114,7 @@ impl Continuity {
             self.last_ball_s = Some(t);
         }
         let command = (frame.referee.command, frame.referee.command_counter);
-        breaks.command_given =
-            self.command.is_some_and(|c| c != command) && breaks.gap.is_none();
+        breaks.command_given = self.command.is_some_and(|c| c != command) && breaks.gap.is_none();
         if breaks.gap.is_some() {
             self.command_seen_given = false;
         }
@@ -166,9 +165,7 @@ mod tests {
     }
 
     use crate::events::scenes::{B, C, DT, kicks, possessions};
-    use crate::events::{
-        Event, EventDetector, KickOutcome, PossessionEnd, PossessionStart,
-    };
+    use crate::events::{Event, EventDetector, KickOutcome, PossessionEnd, PossessionStart};
 
     /// Runs the detector over frames at 60 Hz at the times in `spans` (a gap between them).
     fn run_spans(spans: &[(f64, f64)], scene: impl Fn(f64) -> Frame) -> Vec<Event> {
@@ -193,7 +190,12 @@ mod tests {
                 (0.1115, 0.0, 0.0, 0.0)
             } else if t < 1.0 {
                 let tau = t - 0.5;
-                (0.1115 + 4.0 * tau - 1.5 * tau * tau, 0.0, 4.0 - 3.0 * tau, 0.0)
+                (
+                    0.1115 + 4.0 * tau - 1.5 * tau * tau,
+                    0.0,
+                    4.0 - 3.0 * tau,
+                    0.0,
+                )
             } else {
                 (4.8885, 0.0, 0.0, 0.0)
             }
@@ -212,7 +214,10 @@ mod tests {
         });
         let kick = kicks(&events);
         assert_eq!(kick.len(), 1, "{events:?}");
-        assert_eq!((kick[0].outcome, kick[0].receiver), (KickOutcome::Gap, None));
+        assert_eq!(
+            (kick[0].outcome, kick[0].receiver),
+            (KickOutcome::Gap, None)
+        );
         assert!((kick[0].t_end_s - 0.8).abs() < 1e-9, "{}", kick[0].t_end_s);
         assert!(
             !events
@@ -229,7 +234,12 @@ mod tests {
     #[test]
     fn an_85_s_gap_inside_a_possession_ends_it_as_gap() {
         let events = run_spans(&[(0.0, 1.0), (86.0, 87.0)], |t| {
-            frame(t, (0.1115, 0.0, 0.0, 0.0), vec![robot(A, 0.0, 0.0, 0.0)], true)
+            frame(
+                t,
+                (0.1115, 0.0, 0.0, 0.0),
+                vec![robot(A, 0.0, 0.0, 0.0)],
+                true,
+            )
         });
         let p = possessions(&events);
         assert_eq!(p.len(), 2, "{p:?}");
@@ -242,7 +252,12 @@ mod tests {
     /// The ball rests at the origin; A starts 1.5 m away and drives onto it by 1.0 s.
     fn approach(t: f64, running: bool, command: i32) -> Frame {
         let x = -1.5 + (1.5 - 0.1115) * (t / 1.0).min(1.0);
-        let mut f = frame(t, (0.0, 0.0, 0.0, 0.0), vec![robot(A, x, 0.0, 0.0)], running);
+        let mut f = frame(
+            t,
+            (0.0, 0.0, 0.0, 0.0),
+            vec![robot(A, x, 0.0, 0.0)],
+            running,
+        );
         f.referee.command = command;
         f
     }
@@ -255,7 +270,11 @@ mod tests {
         let p = possessions(&events);
         assert_eq!(p.len(), 1, "{p:?}");
         assert_eq!(p[0].start, PossessionStart::Collected);
-        assert!((p[0].t_start_s - 1.0).abs() <= DT + 1e-9, "{}", p[0].t_start_s);
+        assert!(
+            (p[0].t_start_s - 1.0).abs() <= DT + 1e-9,
+            "{}",
+            p[0].t_start_s
+        );
         // A kickoff seen being given (HALT = 0 until 0.2 s, then NORMAL_START) is a restart.
         let events = run_spans(&[(0.0, 2.0)], |t| {
             approach(t, t >= 0.2, if t < 0.2 { 0 } else { 2 })
@@ -276,7 +295,10 @@ mod tests {
             let mut f = frame(
                 t,
                 (0.1115, 0.0, 0.0, 0.0),
-                vec![robot(A, a_x, 0.0, 0.0), robot(C, c_x, 0.0, std::f64::consts::PI)],
+                vec![
+                    robot(A, a_x, 0.0, 0.0),
+                    robot(C, c_x, 0.0, std::f64::consts::PI),
+                ],
                 true,
             );
             f.referee.command = if free_kick { 9 } else { 2 };

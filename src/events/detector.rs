@@ -112,6 +112,10 @@ impl EventDetector {
         if is_out(ball.pos, &frame.geometry) {
             if !self.ball_out {
                 self.ball_out = true;
+                // A kick whose ball left the field before it could be confirmed.
+                if let Some(start) = self.kick_detector.take_pending(&self.config) {
+                    self.kick(frame, start, out);
+                }
                 let outcome = left_field_outcome(self.flight.as_ref(), ball.pos, frame);
                 self.stop_all(at, PossessionEnd::Out, outcome, out);
             }

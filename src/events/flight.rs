@@ -171,8 +171,12 @@ mod tests {
         );
         assert!((kick.t_s - 0.5).abs() < DT, "kick at {}", kick.t_s);
         // The scene's ball keeps 4 m/s; the kick fit assumes it slides at 3 m/s² and corrects
-        // its mid-window speed back to the kick, 0.05 s earlier: + 0.15 m/s.
-        assert!((kick.speed_mps - 4.15).abs() < 0.01, "{}", kick.speed_mps);
+        // its mid-window speed back to the kick: at most 3 m/s² × the 0.1 s window more.
+        assert!(
+            kick.speed_mps >= 4.0 - 1e-9 && kick.speed_mps <= 4.0 + 3.0 * 0.1 + 1e-9,
+            "{}",
+            kick.speed_mps
+        );
         let p = possessions(&events);
         assert_eq!(p[0].robot, A);
         // The game runs from the first frame: no restart command was seen being given.

@@ -19,7 +19,9 @@ pub const DECIDE_FRAMES: u32 = 10;
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Headings {
     /// Not decided yet.
-    Unknown { zero_frames: u32 },
+    Unknown {
+        zero_frames: u32,
+    },
     Present,
     Missing,
 }
@@ -138,7 +140,12 @@ mod tests {
             (0.0, 0.1115, 0.0, 0.0)
         } else {
             let tau = t - 0.5;
-            (0.0, 0.1115 + 4.0 * tau - 1.5 * tau * tau, 0.0, 4.0 - 3.0 * tau)
+            (
+                0.0,
+                0.1115 + 4.0 * tau - 1.5 * tau * tau,
+                0.0,
+                4.0 - 3.0 * tau,
+            )
         };
         Frame {
             log_time_ns: (t * 1e9).round() as i64,

@@ -156,6 +156,21 @@ impl KickDetector {
         None
     }
 
+    /// The rise being confirmed as a kick now, if the ball already left the kicker's front:
+    /// for a ball that leaves the field (or meets something that ends the window) before
+    /// [`EventConfig::kick_confirm_s`] is over.
+    pub fn take_pending(&mut self, config: &EventConfig) -> Option<KickStart> {
+        let pending = self.pending.take()?;
+        if pending.samples.len() < 2 || pending.distance_m < config.kick_leave_distance_m {
+            return None;
+        }
+        let start = fit(&pending, config)?;
+        self.last_kick_s = pending.onset.t_s;
+        self.contacts.clear();
+        self.speeds.clear();
+        Some(start)
+    }
+
     /// Forgets the recent speeds, contacts and any rise being confirmed (a stoppage, the ball
     /// out, a recording gap): the next rise starts afresh.
     pub fn reset(&mut self) {
@@ -171,7 +186,11 @@ impl KickDetector {
             .contacts
             .iter()
             .rev()
-            .filter_map(|&(tc, key)| frame.robot(key).map(|r| (tc, key, (r.pos - ball.pos).norm())))
+            .filter_map(|&(tc, key)| {
+                frame
+                    .robot(key)
+                    .map(|r| (tc, key, (r.pos - ball.pos).norm()))
+            })
             .max_by(|a, b| a.0.total_cmp(&b.0).then(b.2.total_cmp(&a.2)))
             .map(|(tc, key, _)| (tc, key))?;
         let robot = frame.robot(key)?;
@@ -312,13 +331,19 @@ mod tests {
 
     #[test]
     fn a_kick_is_found_once_with_its_kicker_time_and_the_speed_reached() {
-        let found = starts(1.0, |t| frame(t, sliding(t, 0.5, 4.0), holder_and(&[]), true));
+        let found = starts(1.0, |t| {
+            frame(t, sliding(t, 0.5, 4.0), holder_and(&[]), true)
+        });
         assert_eq!(found.len(), 1, "{found:?}");
         assert_eq!(found[0].kicker, A);
         assert!((found[0].at.t_s - 0.5).abs() < DT, "{}", found[0].at.t_s);
         // A straight line through 0.1 s of a sliding ball, corrected by the known
         // deceleration: exact up to the 60 Hz sampling.
-        assert!((found[0].vel.norm() - 4.0).abs() < 0.02, "{}", found[0].vel.norm());
+        assert!(
+            (found[0].vel.norm() - 4.0).abs() < 0.02,
+            "{}",
+            found[0].vel.norm()
+        );
     }
 
     #[test]
@@ -350,7 +375,11 @@ mod tests {
             frame(t, ball, holder_and(&[]), true)
         });
         assert_eq!(found.len(), 1, "{found:?}");
-        assert!((found[0].vel.norm() - 5.15).abs() < 0.05, "{}", found[0].vel.norm());
+        assert!(
+            (found[0].vel.norm() - 5.15).abs() < 0.05,
+            "{}",
+            found[0].vel.norm()
+        );
     }
 
     #[test]
