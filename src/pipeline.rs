@@ -6,10 +6,12 @@ use std::path::Path;
 use crate::config::Config;
 use crate::error::{Diagnostics, WarningKind};
 use crate::events::crosscheck::{CrossCheckSummary, RefereeCrossCheck};
+use crate::events::heading::{HeadingWatch, MISSING_HEADINGS_WARNING};
 use crate::events::team_possession::{TeamPossession, TeamPossessionTime};
 use crate::events::{Event, EventDetector};
 use crate::input::Message;
 use crate::input::{MessageStream, OpenOptions, open};
+use crate::labels::labeler::NEAREST_FRAME_S;
 use crate::labels::{Labeler, PossessionLabel};
 use crate::world::{Frame, FrameBuilder};
 
@@ -160,13 +162,21 @@ pub fn label_log(
     );
     let mut events = Vec::new();
     let mut teams = (String::new(), String::new());
-    let streamed = stream_frames(
+    let mut headings = HeadingWatch::default();
+    let mut analysis = Vec::new();
+    let Streamed {
+        mut diagnostics,
+        first_receive_ns,
+    } = stream_frames(
         path,
         options,
         config,
         on_progress,
         &mut |_| {},
-        &mut |frame| {
+        &mut |mut frame| {
+            if headings.push(&mut frame) {
+                analysis.push(MISSING_HEADINGS_WARNING.to_owned());
+            }
             detector.push(&frame, &mut events);
             if !frame.referee.yellow_name.is_empty() {
                 teams = (
@@ -184,12 +194,55 @@ pub fn label_log(
     for event in events.drain(..) {
         labeler.push_event(&event);
     }
+    analysis.extend(gap_warnings(&detector));
+    let labels = labeler.finish();
+    for missing in labeler.unlabelled() {
+        diagnostics.unlabelled_possessions += 1;
+        analysis.push(format!(
+            "the possession of {} {} from {:.3} to {:.3} s could not be labelled: {} (nearest \
+             frame allowed {NEAREST_FRAME_S} s away)",
+            missing.robot.team.name(),
+            missing.robot.id,
+            missing.t_start_s,
+            missing.t_end_s,
+            missing.reason,
+        ));
+    }
+    for message in analysis {
+        diagnostics.warn(WarningKind::Analysis, None, message);
+    }
     Ok(LabelRun {
-        labels: labeler.finish(),
-        diagnostics: streamed.diagnostics,
+        labels,
+        diagnostics,
         teams,
-        first_receive_ns: streamed.first_receive_ns,
+        first_receive_ns,
     })
+}
+
+/// One warning per recording gap the detector met (and one for those not kept).
+fn gap_warnings(detector: &EventDetector) -> Vec<String> {
+    let mut warnings: Vec<String> = detector
+        .gaps()
+        .iter()
+        .map(|gap| {
+            format!(
+                "recording gap: no ball or robot from {:.3} s to {:.3} s ({:.1} s); whatever \
+                 was open (a kick in flight, a possession) ended at {:.3} s as `gap`, nothing \
+                 is carried across",
+                gap.from.t_s,
+                gap.to_s,
+                gap.duration_s(),
+                gap.from.t_s
+            )
+        })
+        .collect();
+    let hidden = detector.gap_count() - detector.gaps().len() as u64;
+    if hidden > 0 {
+        warnings.push(format!(
+            "{hidden} more recording gaps, handled the same way"
+        ));
+    }
+    warnings
 }
 
 /// What event detection on one input produced.
@@ -215,7 +268,11 @@ pub fn detect_events(
     let mut crosscheck = RefereeCrossCheck::default();
     let mut team_possession = TeamPossession::default();
     let mut events = Vec::new();
-    let streamed = stream_frames(
+    let mut headings = HeadingWatch::default();
+    let mut analysis = Vec::new();
+    let Streamed {
+        mut diagnostics, ..
+    } = stream_frames(
         path,
         options,
         config,
@@ -225,12 +282,19 @@ pub fn detect_events(
             Message::Tracker(packet) => crosscheck.push_tracker(packet),
             _ => {}
         },
-        &mut |frame| {
+        &mut |mut frame| {
+            if headings.push(&mut frame) {
+                analysis.push(MISSING_HEADINGS_WARNING.to_owned());
+            }
             team_possession.push(&frame, &config.events);
             detector.push(&frame, &mut events);
         },
     )?;
     detector.finish(&mut events);
+    analysis.extend(gap_warnings(&detector));
+    for message in analysis {
+        diagnostics.warn(WarningKind::Analysis, None, message);
+    }
     for event in &events {
         crosscheck.push_event(event);
     }
@@ -238,7 +302,7 @@ pub fn detect_events(
         events,
         crosscheck: crosscheck.summary(),
         team_possession: team_possession.time(),
-        diagnostics: streamed.diagnostics,
+        diagnostics,
     })
 }
 

@@ -312,12 +312,15 @@ mod tests {
             (KickOutcome::Completed, Some(B))
         );
         assert!((kick.t_s - 0.5).abs() < DT, "kick at {}", kick.t_s);
-        assert!((kick.speed_mps - 4.0).abs() < 1e-9);
+        // The scene's ball slides at the 3 m/s² the kick fit corrects for: the fitted line
+        // through 0.1 s of it, taken back to the kick, is 4 m/s up to the 60 Hz sampling.
+        assert!((kick.speed_mps - 4.0).abs() < 0.02, "{}", kick.speed_mps);
         let p = possessions(&events);
         assert_eq!(p[0].robot, A);
+        // The game runs from the first frame: no restart command was seen being given.
         assert_eq!(
             (p[0].start, p[0].end),
-            (PossessionStart::Restart, PossessionEnd::Kick)
+            (PossessionStart::Collected, PossessionEnd::Kick)
         );
         assert!((p[0].t_end_s - kick.t_s).abs() < 1e-9);
         assert_eq!((p[1].robot, p[1].start), (B, PossessionStart::Received));

@@ -7,9 +7,15 @@
 //! of a loose ball (start `collected`) is labelled from its **approach**: going back from the
 //! moment the robot took the ball, as long as the robot was driving at the ball (faster than
 //! [`LabelConfig::standoff_radial_speed_mps`]) or within [`LabelConfig::orbit_radius_m`] of
-//! it, but not before the ball became loose (the previous possession or kick path ended).
+//! it, but not before the ball became loose (the previous possession or kick path ended) nor
+//! across a recording gap ([`EventConfig::recording_gap_s`]).
 //! The SDA, P (with d_ρ then, so M_enter matters as in the paper's Fig. 3) and the maneuver
 //! are evaluated from the approach on; the possession's start time stays the take.
+//!
+//! A possession that begins and ends between two frames (a one-touch redirect, a kick
+//! back-dated before the frame that saw the gain) keeps its start and end and is labelled
+//! from the nearest frame; one that no frame within [`NEAREST_FRAME_S`] shows is never
+//! dropped silently: it is listed in [`Labeler::unlabelled`].
 
 use std::collections::VecDeque;
 
@@ -32,6 +38,21 @@ use crate::world::{Frame, RobotKey, Team};
 /// calls no progress after 5 s in Division A and 10 s in B, `ssl-game-controller`
 /// `process_noprogress.go`; a 30 s possession is three times the longer).
 pub const FRAME_BUFFER_S: f64 = 30.0;
+
+/// A possession that no frame lies within is labelled from the nearest frame that shows the
+/// ball and the robot, if that frame is at most this far (s) from the possession: the world
+/// model does not extrapolate a tracker frame further either (`world::tracker`), and at 60 Hz
+/// six frames fit in it.
+pub const NEAREST_FRAME_S: f64 = 0.1;
+
+/// A possession the labeller could not label, and why.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Unlabelled {
+    pub robot: RobotKey,
+    pub t_start_s: f64,
+    pub t_end_s: f64,
+    pub reason: &'static str,
+}
 
 /// The target p_t of a possession.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -59,6 +80,7 @@ pub struct Labeler {
     touches: VecDeque<Touch>,
     /// When the ball last became loose: the end of the latest possession or kick path.
     loose_since_s: f64,
+    unlabelled: Vec<Unlabelled>,
 }
 
 impl Labeler {
@@ -72,6 +94,7 @@ impl Labeler {
             labels: Vec::new(),
             touches: VecDeque::new(),
             loose_since_s: f64::NEG_INFINITY,
+            unlabelled: Vec::new(),
         }
     }
 
@@ -98,7 +121,8 @@ impl Labeler {
     pub fn push_event(&mut self, event: &Event) {
         match event {
             Event::Possession(possession) => {
-                let from = if possession.start == PossessionStart::Collected {
+                let collected = possession.start == PossessionStart::Collected;
+                let from = if collected {
                     self.loose_since_s.min(possession.t_start_s)
                 } else {
                     possession.t_start_s
@@ -109,9 +133,12 @@ impl Labeler {
                     .filter(|f| f.t_s >= from - 1e-9 && f.t_s <= possession.t_end_s + 1e-9)
                     .cloned()
                     .collect();
-                if possession.start == PossessionStart::Collected {
+                if collected {
                     let approach = self.approach_start(possession, &frames);
                     frames.drain(..approach);
+                }
+                if !frames.iter().any(|f| shows(f, possession.robot)) {
+                    frames = self.nearest_frame(possession).into_iter().collect();
                 }
                 self.loose_since_s = self.loose_since_s.max(possession.t_end_s);
                 if possession.kick.is_some() {
@@ -120,8 +147,7 @@ impl Labeler {
                         frames,
                     });
                 } else {
-                    let label = self.label(possession, &frames, None);
-                    self.labels.extend(label);
+                    self.add_label(possession, &frames, None);
                 }
             }
             Event::Kick(kick) => {
@@ -132,26 +158,57 @@ impl Labeler {
                     .position(|p| p.possession.kick == Some(kick.index))
                 {
                     let pending = self.pending.swap_remove(i);
-                    let label = self.label(&pending.possession, &pending.frames, Some(kick));
-                    self.labels.extend(label);
+                    self.add_label(&pending.possession, &pending.frames, Some(kick));
                 }
             }
             Event::Touch(touch) => self.touches.push_back(touch.clone()),
         }
     }
 
-    /// Labels what is still waiting and returns every label in start order.
-    pub fn finish(mut self) -> Vec<PossessionLabel> {
+    /// The possessions that could not be labelled so far (each also ended up in no label).
+    pub fn unlabelled(&self) -> &[Unlabelled] {
+        &self.unlabelled
+    }
+
+    /// Labels what is still waiting (a possession ended by a kick whose path never ended) and
+    /// returns every label in start order; see [`Self::unlabelled`] for what could not be.
+    pub fn finish(&mut self) -> Vec<PossessionLabel> {
         for pending in std::mem::take(&mut self.pending) {
-            let label = self.label(&pending.possession, &pending.frames, None);
-            self.labels.extend(label);
+            self.add_label(&pending.possession, &pending.frames, None);
         }
         self.labels.sort_by(|a, b| {
             a.log_time_start_ns
                 .cmp(&b.log_time_start_ns)
                 .then(a.robot_id.cmp(&b.robot_id))
         });
-        self.labels
+        std::mem::take(&mut self.labels)
+    }
+
+    /// For a possession no frame it spans shows (it begins and ends between two frames): the
+    /// nearest frame that shows the ball and the possessor, if within [`NEAREST_FRAME_S`].
+    fn nearest_frame(&self, possession: &Possession) -> Option<Frame> {
+        let off = |f: &Frame| {
+            (possession.t_start_s - f.t_s)
+                .max(f.t_s - possession.t_end_s)
+                .max(0.0)
+        };
+        self.frames
+            .iter()
+            .filter(|f| shows(f, possession.robot) && off(f) <= NEAREST_FRAME_S)
+            .min_by(|a, b| off(a).total_cmp(&off(b)))
+            .cloned()
+    }
+
+    fn add_label(&mut self, possession: &Possession, frames: &[Frame], kick: Option<&Kick>) {
+        match self.label(possession, frames, kick) {
+            Some(label) => self.labels.push(label),
+            None => self.unlabelled.push(Unlabelled {
+                robot: possession.robot,
+                t_start_s: possession.t_start_s,
+                t_end_s: possession.t_end_s,
+                reason: "no frame near it shows the ball and the robot",
+            }),
+        }
     }
 
     /// The index in `frames` (in time order, the last ones those of the possession) of the
@@ -172,10 +229,15 @@ impl Labeler {
             distance <= self.config.orbit_radius_m
                 || closing_mps > self.config.standoff_radial_speed_mps
         };
-        frames[..taken]
-            .iter()
-            .rposition(|f| !going_for_ball(f))
-            .map_or(0, |i| i + 1)
+        // Never across a recording gap: what the robot did during it is unknown.
+        let mut later_s = possession.t_start_s;
+        for (i, frame) in frames[..taken].iter().enumerate().rev() {
+            if later_s - frame.t_s > self.events.recording_gap_s || !going_for_ball(frame) {
+                return i + 1;
+            }
+            later_s = frame.t_s;
+        }
+        0
     }
 
     /// Whether the opponent took the ball: a steal, or a loss (to nobody in particular) whose
@@ -192,7 +254,10 @@ impl Labeler {
                         .rfind(|t| t.t_s >= from_s - 1e-9 && t.t_s <= possession.t_end_s + 1e-9)
                         .is_some_and(|t| t.robot.team == opponent)
             }
-            PossessionEnd::Kick | PossessionEnd::Out | PossessionEnd::Stopped => false,
+            PossessionEnd::Kick
+            | PossessionEnd::Out
+            | PossessionEnd::Stopped
+            | PossessionEnd::Gap => false,
         }
     }
 
@@ -238,10 +303,7 @@ impl Labeler {
         kick: Option<&Kick>,
     ) -> Option<PossessionLabel> {
         let robot = possession.robot;
-        let with_ball: Vec<&Frame> = frames
-            .iter()
-            .filter(|f| f.ball.is_some() && f.robot(robot).is_some())
-            .collect();
+        let with_ball: Vec<&Frame> = frames.iter().collect();
         let start = *with_ball.first()?;
         let target = match kick.map(|k| (k.target, k.intended_receiver)) {
             Some((KickTarget::Pass, Some(receiver))) => Target::Teammate(receiver),
@@ -365,6 +427,11 @@ impl Labeler {
             threat_samples,
         })
     }
+}
+
+/// Whether `frame` shows the ball and `robot`: what labelling a possession needs.
+fn shows(frame: &Frame, robot: RobotKey) -> bool {
+    frame.ball.is_some() && frame.robot(robot).is_some()
 }
 
 #[cfg(test)]
@@ -524,5 +591,101 @@ mod tests {
         });
         let b = labels.iter().find(|l| l.robot_id == B.id).expect("B");
         assert!(!b.threat_at_start, "{b:?}");
+    }
+}
+
+/// Possessions that no frame lies within: labelled from the nearest frame, or listed.
+#[cfg(test)]
+mod between_frames {
+    use super::*;
+    use crate::events::{PossessionEnd, PossessionStart};
+    use crate::world::{BallState, RefereeState, RobotState, geometry::Division};
+
+    const A: RobotKey = RobotKey {
+        team: Team::Yellow,
+        id: 1,
+    };
+
+    /// A frame at `t` with A holding the ball at the origin's front.
+    fn frame(t: f64) -> Frame {
+        Frame {
+            log_time_ns: (t * 1e9).round() as i64,
+            t_s: t,
+            ball: Some(BallState {
+                pos: Vector2::new(0.1115, 0.0),
+                vel: Vector2::zeros(),
+                height_m: None,
+                visible: true,
+            }),
+            robots: vec![RobotState {
+                key: A,
+                pos: Vector2::zeros(),
+                theta_rad: 0.0,
+                vel: Vector2::zeros(),
+                omega_radps: 0.0,
+                visible: true,
+            }],
+            referee: RefereeState {
+                running: true,
+                ..RefereeState::default()
+            },
+            geometry: Division::A.geometry(),
+        }
+    }
+
+    fn possession(t_start_s: f64, t_end_s: f64) -> Possession {
+        Possession {
+            robot: A,
+            t_start_s,
+            t_end_s,
+            log_time_start_ns: (t_start_s * 1e9).round() as i64,
+            log_time_end_ns: (t_end_s * 1e9).round() as i64,
+            start: PossessionStart::Collected,
+            end: PossessionEnd::Lost,
+            start_pos: Vector2::new(0.1115, 0.0),
+            end_pos: Vector2::new(0.1115, 0.0),
+            kick: None,
+            taken_by: None,
+        }
+    }
+
+    fn labeler() -> Labeler {
+        Labeler::new("m", EventConfig::default(), LabelConfig::default())
+    }
+
+    #[test]
+    fn a_possession_between_two_frames_keeps_its_times_and_is_labelled() {
+        let mut labeler = labeler();
+        for k in 0..=120 {
+            labeler.push_frame(frame(f64::from(k) / 60.0));
+        }
+        // 1.005–1.010 s lies between the frames at 1.0 and 1.0167 s.
+        labeler.push_event(&Event::Possession(possession(1.005, 1.010)));
+        let labels = labeler.finish();
+        assert!(labeler.unlabelled().is_empty());
+        assert_eq!(labels.len(), 1);
+        assert_eq!((labels[0].t_start_s, labels[0].t_end_s), (1.005, 1.010));
+        assert_eq!(labels[0].robot_id, 1);
+    }
+
+    #[test]
+    fn a_possession_no_frame_shows_is_listed_not_dropped() {
+        let mut labeler = labeler();
+        // Frames up to 1 s, then none until 3 s (a recording gap).
+        for k in (0..=60).chain(180..=200) {
+            labeler.push_frame(frame(f64::from(k) / 60.0));
+        }
+        labeler.push_event(&Event::Possession(possession(2.0, 2.05)));
+        let labels = labeler.finish();
+        assert!(labels.is_empty());
+        assert_eq!(
+            labeler.unlabelled(),
+            &[Unlabelled {
+                robot: A,
+                t_start_s: 2.0,
+                t_end_s: 2.05,
+                reason: "no frame near it shows the ball and the robot",
+            }]
+        );
     }
 }
