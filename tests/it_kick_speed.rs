@@ -54,6 +54,19 @@ fn kick_speeds_agree_between_the_tracker_and_the_vision_path() {
         let t = true_kick["t"].as_f64().unwrap();
         let speed = true_kick["speed"].as_f64().unwrap();
         let (Some(a), Some(b)) = (find(&tracker, who, t), find(&vision, who, t)) else {
+            let near = |kicks: &[Kick]| {
+                kicks
+                    .iter()
+                    .filter(|k| (k.log_time_ns as f64 * 1e-9 - t).abs() < 0.5)
+                    .map(|k| (k.log_time_ns as f64 * 1e-9 - t, k.kicker, k.speed_mps))
+                    .collect::<Vec<_>>()
+            };
+            eprintln!(
+                "{name}: kick at {t:.3} by {who:?} ({speed:.2} m/s) not found on both paths; \
+                 within 0.5 s, tracker {:?}, vision {:?}",
+                near(&tracker),
+                near(&vision)
+            );
             continue;
         };
         both += 1;

@@ -37,6 +37,13 @@ const BALL_HELD_OFFSET_M: f64 = 0.1115;
 /// 5 mm).
 const DISTANCE_NOISE_M: f64 = 0.005;
 
+/// A sample this much (s) older than [`EventConfig::kick_window_s`] still belongs to the
+/// onset window: half a 60 Hz frame. The window is a number of frames (three at 60 Hz, TIGERs
+/// `EarlyKickDetector`), and capture times jitter, so the sample three frames back can lie a
+/// fraction of a millisecond beyond 0.05 s; without the allowance the pre-kick speed drops out
+/// of the window exactly when a source's velocity takes two frames to rise.
+const WINDOW_JITTER_S: f64 = 0.5 / 60.0;
+
 /// A kick as first seen.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct KickStart {
@@ -125,7 +132,7 @@ impl KickDetector {
         while self
             .speeds
             .front()
-            .is_some_and(|(ts, _)| t - ts > config.kick_window_s + 1e-9)
+            .is_some_and(|(ts, _)| t - ts > config.kick_window_s + WINDOW_JITTER_S)
         {
             self.speeds.pop_front();
         }
@@ -399,6 +406,43 @@ mod tests {
         });
         assert_eq!(found.len(), 1, "{found:?}");
         assert!((found[0].vel.norm() - 5.0).abs() < 0.05);
+    }
+
+    #[test]
+    fn a_slow_kick_whose_reported_speed_rises_over_two_frames_is_found() {
+        // A 2 m/s kick at 0.4497 s; the source's velocity lags: 0 at the kick's frame, then
+        // 0.9, 0.85 and 1.75 m/s on the three frames after it (a vision filter near a robot,
+        // as on match-11v11). The frame at rest lies 0.0503 s before the third: three frames
+        // back, beyond the 0.05 s window by capture jitter.
+        let t0 = 0.4497;
+        let times = (0..=60).map(|k| {
+            let t = f64::from(k) * DT;
+            if k == 27 { t0 } else { t }
+        });
+        let mut detector = KickDetector::default();
+        let config = EventConfig::default();
+        let mut found = Vec::new();
+        for t in times {
+            let mut ball = sliding(t, t0, 2.0);
+            let lagging = [(t0, 0.0), (0.4667, 0.9), (0.4833, 0.85), (0.5, 1.75)];
+            if let Some(&(_, v)) = lagging.iter().find(|(tl, _)| (t - tl).abs() < 1e-3) {
+                ball.2 = v;
+            }
+            let f = frame(t, ball, holder_and(&[]), true);
+            let b = f.ball.unwrap();
+            found.extend(detector.push(&f, &b, &config));
+        }
+        assert_eq!(found.len(), 1, "{found:?}");
+        assert_eq!(found[0].kicker, A);
+        assert!((found[0].at.t_s - t0).abs() < DT, "{}", found[0].at.t_s);
+        // The fit window starts three frames after the kick, so the line through the sliding
+        // ball is taken further back than in the test above: 0.05 m/s, as for the lagging
+        // tracker, is 3 m/s² × 17 ms, one frame of error in the kick time.
+        assert!(
+            (found[0].vel.norm() - 2.0).abs() < 0.05,
+            "{}",
+            found[0].vel.norm()
+        );
     }
 
     /// Velocities (m/s along x) of a dribbled ball's position jitter, repeating every six
