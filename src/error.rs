@@ -288,3 +288,21 @@ impl Diagnostics {
         Some(parts.join(", "))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_possession_that_could_not_be_labelled_is_skipped_data() {
+        let mut diagnostics = Diagnostics::default();
+        assert!(!diagnostics.lost_data());
+        diagnostics.unlabelled_possessions = 2;
+        // Skipped data: the run exits with code 3 (an error under `--strict`).
+        assert!(diagnostics.lost_data());
+        assert_eq!(
+            diagnostics.loss_summary().as_deref(),
+            Some("2 possessions could not be labelled")
+        );
+    }
+}
