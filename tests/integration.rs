@@ -43,3 +43,6 @@ mod it_dataset;
 
 #[path = "it_threat.rs"]
 mod it_threat;
+
+#[path = "it_kick_speed.rs"]
+mod it_kick_speed;

@@ -5,10 +5,12 @@
 
 pub mod config;
 pub mod contact;
+pub mod continuity;
 pub mod crosscheck;
 pub mod detector;
 pub mod field;
 pub mod flight;
+pub mod heading;
 pub mod kick;
 pub mod kick_target;
 pub mod kinematics;

@@ -2,6 +2,7 @@
 
 use nalgebra::Vector2;
 
+use super::kinematics::ball_travel_s;
 use super::{Event, EventConfig, EventDetector, Kick, Possession};
 use crate::world::{
     BallState, Frame, RefereeState, RobotKey, RobotState, Team, geometry::Division,
@@ -90,13 +91,31 @@ pub fn possessions(events: &[Event]) -> Vec<&Possession> {
         .collect()
 }
 
-/// A holds the ball at (0.1115, 0) and kicks it at 4 m/s along +x at t = 0.5.
+/// A holds the ball at (0.1115, 0) and kicks it at 4 m/s along +x at t = 0.5; the ball then
+/// slides and rolls as the Division A geometry's two-phase model says (3 m/s² until 0.64 of
+/// the kick speed, then 0.26 m/s²), the motion the kick's speed fit assumes.
 pub fn kicked_ball(t: f64) -> (f64, f64, f64, f64) {
     if t < 0.5 {
-        (0.1115, 0.0, 0.0, 0.0)
-    } else {
-        (0.1115 + 4.0 * (t - 0.5), 0.0, 4.0, 0.0)
+        return (0.1115, 0.0, 0.0, 0.0);
     }
+    let (distance, speed) = rolled(4.0, t - 0.5);
+    (0.1115 + distance, 0.0, speed, 0.0)
+}
+
+/// How far (m) a ball kicked at `v0` (m/s) has gone after `tau` s, and its speed then, under
+/// the Division A geometry's two-phase model.
+fn rolled(v0: f64, tau: f64) -> (f64, f64) {
+    let model = Division::A.geometry().ball_model;
+    let switch = v0 * model.k_switch;
+    let slide_s = (v0 - switch) / model.acc_slide_mps2;
+    if tau <= slide_s {
+        let v = v0 - model.acc_slide_mps2 * tau;
+        return ((v0 + v) / 2.0 * tau, v);
+    }
+    let slid = (v0 + switch) / 2.0 * slide_s;
+    let roll_s = (tau - slide_s).min(switch / model.acc_roll_mps2);
+    let v = switch - model.acc_roll_mps2 * roll_s;
+    (slid + (switch + v) / 2.0 * roll_s, v)
 }
 
 /// A kicks at t = 0.5 toward `other`, which waits at (`x`, 0) facing A; the ball stops on
@@ -104,7 +123,7 @@ pub fn kicked_ball(t: f64) -> (f64, f64, f64, f64) {
 /// −x. Returns the events and when the ball arrived.
 pub fn kick_onto(other: RobotKey, x: f64, end: f64, toward_goal: bool) -> (Vec<Event>, f64) {
     let stop_x = x - 0.1115;
-    let arrive = 0.5 + (stop_x - 0.1115) / 4.0;
+    let arrive = 0.5 + ball_travel_s(&Division::A.geometry().ball_model, 4.0, stop_x - 0.1115);
     let events = run(end, |t| {
         let ball = if t < arrive {
             kicked_ball(t)

@@ -50,6 +50,9 @@ pub enum KickOutcome {
     /// Someone touched the ball on the way without controlling it, and then nobody did
     /// (it left the field or came to rest).
     Deflected,
+    /// A recording gap (no state for longer than the world model coasts) cut the path: what
+    /// became of the ball is unknown.
+    Gap,
 }
 
 impl KickOutcome {
@@ -64,6 +67,7 @@ impl KickOutcome {
             KickOutcome::Blocked => "blocked",
             KickOutcome::Missed => "missed",
             KickOutcome::Deflected => "deflected",
+            KickOutcome::Gap => "gap",
         }
     }
 }
@@ -133,8 +137,10 @@ pub enum PossessionEnd {
     Lost,
     /// The ball left the field.
     Out,
-    /// The game was stopped.
+    /// The game was stopped, or the referee gave a new command.
     Stopped,
+    /// A recording gap cut it: what became of the ball is unknown.
+    Gap,
 }
 
 impl PossessionEnd {
@@ -145,6 +151,7 @@ impl PossessionEnd {
             PossessionEnd::Lost => "lost",
             PossessionEnd::Out => "out",
             PossessionEnd::Stopped => "stopped",
+            PossessionEnd::Gap => "gap",
         }
     }
 }
