@@ -208,7 +208,7 @@ fn exp1_dribble_move_beats_the_others_against_drive_to_ball_and_align_loses_agai
 }
 
 #[test]
-#[ignore = "the finding does not show yet (docs/simulator.md, Results): at 20 paired episodes, seed 1, A-D/D-R/D-M Drive to ball 590 mm 0/16/0, Clear ball 590 mm 1/10/9, 690 mm 3/2/9"]
+#[ignore = "the finding does not show yet (docs/simulator.md, Results): at 20 paired episodes, seed 1, A-D/D-R/D-M Drive to ball 590 mm 0/11/3, Clear ball 590 mm 3/3/4, 690 mm 1/8/6"]
 fn exp2_align_is_worst_dribble_move_best_against_drive_and_dribble_rotate_best_against_clear() {
     // Table 3's qualitative findings (§4.2): A-D succeeds least in every cell; D-M most
     // against Drive to ball; D-R most against Clear ball.
