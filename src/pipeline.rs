@@ -4,11 +4,11 @@
 use std::path::Path;
 
 use crate::config::Config;
-use crate::error::Diagnostics;
+use crate::error::{Diagnostics, WarningKind};
 use crate::events::crosscheck::{CrossCheckSummary, RefereeCrossCheck};
 use crate::events::team_possession::{TeamPossession, TeamPossessionTime};
 use crate::events::{Event, EventDetector};
-use crate::input::Message;
+use crate::input::{LogMessage, Message};
 use crate::input::{MessageStream, OpenOptions, open};
 use crate::labels::{Labeler, PossessionLabel};
 use crate::world::{Frame, FrameBuilder};
@@ -48,7 +48,7 @@ fn stream_frames(
     options: &OpenOptions,
     config: &Config,
     on_progress: &mut dyn FnMut(u64, Option<u64>),
-    on_message: &mut dyn FnMut(&Message),
+    on_message: &mut dyn FnMut(&LogMessage),
     on_frame: &mut dyn FnMut(Frame),
 ) -> anyhow::Result<Diagnostics> {
     let records =
@@ -58,7 +58,7 @@ fn stream_frames(
     let mut builder = FrameBuilder::new(config.world.clone());
     let mut frames = 0u64;
     while let Some(message) = messages.next() {
-        on_message(&message.message);
+        on_message(&message);
         builder.push(&message);
         while let Some(frame) = builder.pop_frame() {
             on_frame(frame);
@@ -73,7 +73,11 @@ fn stream_frames(
         on_frame(frame);
     }
     on_progress(messages.records().bytes_consumed(), total);
-    Ok(messages.into_records().into_diagnostics())
+    let mut diagnostics = messages.into_records().into_diagnostics();
+    for warning in builder.stats().warnings {
+        diagnostics.warn(WarningKind::Assumption, None, warning);
+    }
+    Ok(diagnostics)
 }
 
 /// Labels every possession of an input. `on_progress` gets the bytes read so far and the
@@ -151,9 +155,9 @@ pub fn detect_events(
         options,
         config,
         on_progress,
-        &mut |message| match message {
-            Message::Referee(referee) => crosscheck.push_referee(referee),
-            Message::Tracker(packet) => crosscheck.push_tracker(packet),
+        &mut |message| match &message.message {
+            Message::Referee(referee) => crosscheck.push_referee(referee, message.receive_ns),
+            Message::Tracker(packet) => crosscheck.push_tracker(packet, message.receive_ns),
             _ => {}
         },
         &mut |frame| {

@@ -50,6 +50,8 @@ struct Obj {
 #[derive(Debug, Default)]
 struct TruthRow {
     ball: Option<Obj>,
+    /// Height of the ball's lowest point (m), where the truth has it (realism log).
+    ball_z: Option<f64>,
     robots: BTreeMap<RobotKey, Obj>,
     free: bool,
 }
@@ -74,6 +76,10 @@ fn read_truth(path: &Path) -> BTreeMap<i64, TruthRow> {
         let row = rows.entry(t_ms).or_default();
         if f[1] == "ball" {
             row.ball = Some(obj);
+            row.ball_z = f
+                .get(9)
+                .and_then(|z| z.parse::<f64>().ok())
+                .map(|z| z / 1000.0);
         } else {
             let team = if f[2] == "yellow" {
                 Team::Yellow
@@ -178,6 +184,8 @@ struct Accuracy {
     ball_pos: Rms,
     ball_vel: Rms,
     ball_pos_all: Rms,
+    /// Over frames with the ball on the ground (height 0 in the truth, where it has heights).
+    ball_pos_ground: Rms,
     /// Velocity error at kick + 100 ms, per kick (m/s).
     settle: Vec<f64>,
     robot_pos: Rms,
@@ -206,6 +214,9 @@ fn accuracy(frames: &[Frame], truth: &BTreeMap<i64, TruthRow>, kicks: &[f64]) ->
                 let pos_err = (ball.pos.x - b.x).powi(2) + (ball.pos.y - b.y).powi(2);
                 let vel_err = (ball.vel.x - b.vx).powi(2) + (ball.vel.y - b.vy).powi(2);
                 acc.ball_pos_all.add(pos_err);
+                if r0.ball_z.unwrap_or(0.0) <= 0.0 && r1.ball_z.unwrap_or(0.0) <= 0.0 {
+                    acc.ball_pos_ground.add(pos_err);
+                }
                 if r0.free && r1.free {
                     acc.ball_pos.add(pos_err);
                     acc.ball_vel.add(vel_err);
@@ -244,12 +255,14 @@ fn report(name: &str, acc: &Accuracy) {
     let settle_max = acc.settle.iter().copied().fold(0.0, f64::max);
     let settle_mean = acc.settle.iter().sum::<f64>() / acc.settle.len().max(1) as f64;
     eprintln!(
-        "{name}: ball pos RMSE {:.2} mm (free, n={}; all {:.2} mm), vel RMSE {:.3} m/s; \
-         vel error at kick+100 ms mean {:.3} max {:.3} m/s over {} kicks; robot pos RMSE {:.2} mm, \
-         theta RMSE {:.4} rad (n={}, missing {})",
+        "{name}: ball pos RMSE {:.2} mm (free, n={}; all {:.2} mm; on the ground {:.2} mm, \
+         n={}), vel RMSE {:.3} m/s; vel error at kick+100 ms mean {:.3} max {:.3} m/s over {} \
+         kicks; robot pos RMSE {:.2} mm, theta RMSE {:.4} rad (n={}, missing {})",
         acc.ball_pos.value() * 1000.0,
         acc.ball_pos.n,
         acc.ball_pos_all.value() * 1000.0,
+        acc.ball_pos_ground.value() * 1000.0,
+        acc.ball_pos_ground.n,
         acc.ball_vel.value(),
         settle_mean,
         settle_max,
@@ -318,6 +331,52 @@ fn vision_accuracy_match_11v11() {
         .unwrap();
     assert!(gap > 200_000_000_000, "the 300 s break is skipped");
     assert!(frames.iter().all(|f| f.geometry.field_length_m == 12.0));
+}
+
+/// Ball position RMSE limit (m) over frames with the ball on the ground on the realism log
+/// (issue #12's target; its robot target is [`ROBOT_POS_RMSE_M`]).
+const REALISM_BALL_RMSE_M: f64 = 0.010;
+
+fn realism_accuracy(config: &WorldConfig) -> (Accuracy, Vec<Frame>) {
+    let log = fixture("realism-11v11.log.gz");
+    let frames = run_frames(&log, config, TimeWindow::default());
+    let truth = read_truth(&fixture("realism-11v11.log.gz.truth.csv.gz"));
+    let kicks = kick_times(&fixture("realism-11v11.log.gz.truth.json"));
+    (accuracy(&frames, &truth, &kicks), frames)
+}
+
+fn check_realism(name: &str, acc: &Accuracy) {
+    report(name, acc);
+    assert!(acc.ball_pos_ground.n > 10_000, "{}", acc.ball_pos_ground.n);
+    assert!(
+        acc.ball_pos_ground.value() <= REALISM_BALL_RMSE_M,
+        "{name}: ball RMSE {:.2} mm",
+        acc.ball_pos_ground.value() * 1000.0
+    );
+    assert!(
+        acc.robot_pos.value() <= ROBOT_POS_RMSE_M,
+        "{name}: robot RMSE {:.2} mm",
+        acc.robot_pos.value() * 1000.0
+    );
+    assert!(acc.robot_theta.value() <= ROBOT_THETA_RMSE_RAD);
+}
+
+#[test]
+fn tracker_accuracy_realism_11v11() {
+    // Two tracker sources, one of which stops sending for 20 s: frames continue.
+    let (acc, frames) = realism_accuracy(&WorldConfig {
+        source: SourceChoice::Tracker,
+        ..Default::default()
+    });
+    check_realism("realism-11v11 (tracker)", &acc);
+    let missing = frames.iter().filter(|f| f.robots.is_empty()).count();
+    assert!(missing < 10, "{missing} frames without robots");
+}
+
+#[test]
+fn vision_accuracy_realism_11v11() {
+    let (acc, _) = realism_accuracy(&vision_config());
+    check_realism("realism-11v11 (vision)", &acc);
 }
 
 /// Agreement statistics of two frame sequences on the same grid.

@@ -27,7 +27,8 @@ pub(super) struct FramesArgs {
     /// raw cameras filtered here (vision).
     #[arg(long, value_enum, default_value_t = Source::Auto)]
     source: Source,
-    /// The tracker source to use, by name or uuid (default: the one with the most frames).
+    /// The tracker source to use, by name or uuid; no other source is used then (default: the
+    /// one with the most frames, and while it is silent another source that sends).
     #[arg(long, value_name = "NAME|UUID")]
     tracker: Option<String>,
     /// Frames per second on the receive clock.
@@ -116,7 +117,13 @@ pub(super) fn run(context: &Context, args: &FramesArgs) -> anyhow::Result<Outcom
                         source.source_name, source.uuid, source.frames
                     );
                 }
-                config.tracker = Some(source.uuid.clone());
+                // A source the user named is pinned; the one with the most frames is only
+                // preferred, so that another takes over while it is silent.
+                if args.tracker.is_some() {
+                    config.tracker = Some(source.uuid.clone());
+                } else {
+                    config.preferred_tracker = Some(source.uuid.clone());
+                }
                 config.source = SourceChoice::Tracker;
             }
             None if config.source == SourceChoice::Tracker || args.tracker.is_some() => {

@@ -1,10 +1,23 @@
 //! Per-frame ball contact: which robots touch the ball (along its path since the last frame,
-//! so fast balls are not missed between frames) and which hold it on their dribbler.
+//! so fast balls are not missed between frames) and which hold it on their dribbler. A ball
+//! higher than any robot (a chip in flight, where the source knows the height) touches none.
 
 use nalgebra::Vector2;
 
 use super::config::EventConfig;
-use crate::world::{Geometry, RobotKey, RobotState};
+use crate::world::{BallState, Geometry, RobotKey, RobotState};
+
+/// The tallest robot the rules allow (m): robots are at most 0.15 m high (ssl-rules, "Robot
+/// Shape"). A ball whose lowest point is higher passes over every robot: no contact, touch,
+/// interception or possession gain. TIGERs' `BotLastTouchedBallCalculator` gates touches on
+/// the same 150 mm (detection-practice.md §1.2); ER-Force's tracker likewise ignores flying
+/// balls for robot contacts.
+pub const MAX_ROBOT_HEIGHT_M: f64 = 0.15;
+
+/// Whether the ball is known to fly above every robot.
+pub fn above_robots(ball: &BallState) -> bool {
+    ball.height_m.is_some_and(|h| h > MAX_ROBOT_HEIGHT_M)
+}
 
 /// Distance from `point` to the segment `a`–`b`.
 pub fn distance_to_segment(point: Vector2<f64>, a: Vector2<f64>, b: Vector2<f64>) -> f64 {
@@ -82,6 +95,20 @@ pub fn contacts(
         .collect()
 }
 
+/// [`contacts`] of a ball state: none while the ball flies above the robots.
+pub fn ball_contacts(
+    robots: &[RobotState],
+    ball: &BallState,
+    previous: Option<Vector2<f64>>,
+    geometry: &Geometry,
+    config: &EventConfig,
+) -> Vec<Contact> {
+    if above_robots(ball) {
+        return Vec::new();
+    }
+    contacts(robots, ball.pos, previous, geometry, config)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -146,6 +173,32 @@ mod tests {
         // 0.115 m to the side touches (within 0.1215) but the bodies did not meet (> 0.1115).
         let brush = at(Vector2::new(0.0, 0.115), None);
         assert!(brush[0].touching && !brush[0].colliding);
+    }
+
+    #[test]
+    fn a_ball_above_robot_height_touches_nobody() {
+        let geometry = Division::A.geometry();
+        let held = |height_m| BallState {
+            pos: Vector2::new(0.1115, 0.0),
+            vel: Vector2::zeros(),
+            height_m,
+            visible: true,
+        };
+        let found = |height_m| {
+            ball_contacts(
+                &[robot(0.0, 0.0, 0.0)],
+                &held(height_m),
+                Some(Vector2::new(-0.3, 0.0)),
+                &geometry,
+                &EventConfig::default(),
+            )
+        };
+        // On the dribbler and on its path: a contact at any height up to 0.15 m.
+        assert_eq!(found(None).len(), 1, "height unknown");
+        assert_eq!(found(Some(0.0)).len(), 1);
+        assert_eq!(found(Some(0.149)).len(), 1);
+        // A chip 0.16 m up passes over the robot.
+        assert!(found(Some(0.16)).is_empty());
     }
 
     #[test]

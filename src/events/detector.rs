@@ -22,7 +22,7 @@ use std::collections::VecDeque;
 use nalgebra::Vector2;
 
 use super::config::EventConfig;
-use super::contact::{Contact, angle_between, contacts};
+use super::contact::{Contact, angle_between, ball_contacts};
 use super::field::{attacked_goal_sign, goal_entered, goal_line_crossing, is_out};
 use super::kinematics::robot_travel_s;
 use super::types::{
@@ -173,9 +173,9 @@ impl EventDetector {
             return;
         }
         // 3. Contacts.
-        let found = contacts(
+        let found = ball_contacts(
             &frame.robots,
-            ball.pos,
+            &ball,
             self.previous_ball,
             &frame.geometry,
             &self.config,

@@ -1,5 +1,7 @@
-//! Clock alignment between a sender's sample times (vision `t_capture`, tracker `timestamp`)
-//! and the recorder's receive clock.
+//! Clock alignment between a sender's sample times (vision `t_capture`, tracker `timestamp`,
+//! the game controller's `packet_timestamp`) and the recorder's receive clock. Each sender
+//! gets its own [`ClockSync`] (one per tracker uuid); vision observes `t_sent` (so that the
+//! offset holds transport latency only, not the vision processing time) and maps `t_capture`.
 //!
 //! When the first sample arrives within [`MAX_SYNCED_DELAY_S`] of its capture time, the clocks
 //! are taken as synchronised and the offset is 0 (the delay is transport latency, which frames
@@ -24,7 +26,13 @@ impl ClockSync {
     /// Records one sample (both times in seconds on a common epoch) and returns the capture
     /// time on the receive clock.
     pub fn to_receive_clock(&mut self, receive_s: f64, capture_s: f64) -> f64 {
-        let delay = receive_s - capture_s;
+        self.observe(receive_s, capture_s);
+        capture_s + self.offset_s()
+    }
+
+    /// Records one packet sent at `sent_s` (sender clock) and received at `receive_s`.
+    pub fn observe(&mut self, receive_s: f64, sent_s: f64) {
+        let delay = receive_s - sent_s;
         let state = self.state.get_or_insert_with(|| {
             if (0.0..=MAX_SYNCED_DELAY_S).contains(&delay) {
                 None
@@ -35,7 +43,6 @@ impl ClockSync {
         if let Some(offset) = state {
             *offset = offset.min(delay);
         }
-        capture_s + self.offset_s()
     }
 
     /// The current offset (s) added to capture times.
@@ -53,6 +60,18 @@ mod tests {
         let mut clock = ClockSync::default();
         assert_eq!(clock.to_receive_clock(10.004, 10.0), 10.0);
         assert_eq!(clock.to_receive_clock(10.030, 10.016), 10.016);
+    }
+
+    #[test]
+    fn a_sender_18_s_ahead() {
+        let mut clock = ClockSync::default();
+        for i in 0..60 {
+            let t = 1000.0 + f64::from(i) / 60.0;
+            // Latency 2–5 ms.
+            let latency = 0.002 + 0.003 * f64::from(i % 7) / 6.0;
+            clock.observe(t + latency, t + 18.0);
+        }
+        assert!((clock.offset_s() + 17.998).abs() < 1e-9);
     }
 
     #[test]

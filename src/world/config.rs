@@ -25,10 +25,16 @@ pub enum SourceChoice {
 pub struct WorldConfig {
     /// Where states come from. Default `auto`.
     pub source: SourceChoice,
-    /// The tracker source to use, by `source_name` or `uuid`. Default: none, meaning the
-    /// source with the most frames (the `frames` command finds it with a pre-scan; the library
-    /// alone takes the source with the most frames so far, switching only with a clear lead).
+    /// The tracker source to use, by `source_name` or `uuid`; no other source is used then.
+    /// Default: none, meaning the source with the most frames (the `frames` command finds it
+    /// with a pre-scan; the library alone takes the first source, switching only when another
+    /// has a clear lead), and when it goes silent another live source.
     pub tracker: Option<String>,
+    /// A tracker source (by `source_name` or `uuid`) used whenever it sends, without pinning:
+    /// when it goes silent another source takes over. Set by the `frames` command's pre-scan
+    /// (the source with the most frames); not part of the configuration file.
+    #[serde(skip)]
+    pub preferred_tracker: Option<String>,
     /// Frames per second on the receive clock. Default 60 (the vision and tracker rate of the
     /// league's systems).
     pub rate_hz: f64,
@@ -54,6 +60,7 @@ impl Default for WorldConfig {
         WorldConfig {
             source: SourceChoice::Auto,
             tracker: None,
+            preferred_tracker: None,
             rate_hz: 60.0,
             reorder_window_s: 0.05,
             auto_decide_s: 1.0,

@@ -26,7 +26,7 @@ use super::geometry::{Division, GeometryOrigin, GeometryTracker};
 use super::referee_state::RefereeTracker;
 use super::tracker::{TrackerPath, TrackerSourceInfo};
 use super::units::{NS_PER_S, s_from_ns};
-use super::vision::{VisionStats, VisionWorld};
+use super::vision::{FieldBounds, VisionStats, VisionWorld};
 use crate::input::{LogMessage, Message};
 
 /// A pause without any message longer than this (s) is a recording gap (e.g. the unrecorded
@@ -59,6 +59,10 @@ pub struct WorldStats {
     pub frames: u64,
     /// Where the geometry came from (of the last frame).
     pub geometry: Option<GeometryOrigin>,
+    /// Messages whose receive time was earlier than the one before (kept, in file order).
+    pub receive_steps_back: u64,
+    /// The largest such step back (s).
+    pub largest_step_back_s: f64,
     pub warnings: Vec<String>,
 }
 
@@ -83,6 +87,8 @@ pub struct FrameBuilder {
     pending: VecDeque<Frame>,
     ready: VecDeque<Frame>,
     frames: u64,
+    receive_steps_back: u64,
+    largest_step_back_ns: i64,
     warnings: Vec<String>,
 }
 
@@ -99,7 +105,7 @@ impl FrameBuilder {
             SourceChoice::Vision => Some(ActiveSource::Vision),
         };
         let tracker = (source != Some(ActiveSource::Vision))
-            .then(|| TrackerPath::new(config.tracker.clone()));
+            .then(|| TrackerPath::new(config.tracker.clone(), config.preferred_tracker.clone()));
         let vision = (source != Some(ActiveSource::Tracker)).then(|| {
             VisionWorld::new(
                 config.reorder_window_s,
@@ -125,6 +131,8 @@ impl FrameBuilder {
             pending: VecDeque::new(),
             ready: VecDeque::new(),
             frames: 0,
+            receive_steps_back: 0,
+            largest_step_back_ns: 0,
             warnings: Vec::new(),
         }
     }
@@ -140,9 +148,15 @@ impl FrameBuilder {
             self.last_receive_ns = receive_ns;
             receive_ns
         });
-        // Receive order is guaranteed by the log format; an earlier stamp does not move the
-        // clock back.
-        if receive_ns >= self.last_receive_ns {
+        // Messages come in receive order, but real recorders stamp a few of them a little
+        // earlier than the one before (up to 2.4 ms in a RoboCup 2022 log): such a message is
+        // kept and used in file order, counted, and does not move the clock back.
+        if receive_ns < self.last_receive_ns {
+            self.receive_steps_back += 1;
+            self.largest_step_back_ns = self
+                .largest_step_back_ns
+                .max(self.last_receive_ns - receive_ns);
+        } else {
             if s_from_ns(receive_ns - self.last_receive_ns) > RECORDING_GAP_S {
                 self.emit(self.world_s(self.last_receive_ns));
                 let behind = receive_ns - self.next_frame_ns;
@@ -165,17 +179,18 @@ impl FrameBuilder {
                 self.saw_vision_2014 = true;
                 if let Some(geometry) = &packet.geometry {
                     self.geometry.push(geometry);
-                    self.release_pending();
+                    self.geometry_changed();
                 }
                 if let (Some(vision), Some(detection)) = (&mut self.vision, &packet.detection) {
                     vision.set_ball_model(self.geometry.ball_model());
+                    vision.set_chip_model(self.geometry.chip_model());
                     vision.push(detection, receive_s, epoch_s);
                 }
             }
             Message::Vision2010(packet) => {
                 if let Some(geometry) = &packet.geometry {
                     self.geometry.push_legacy(geometry);
-                    self.release_pending();
+                    self.geometry_changed();
                 }
                 if let (false, Some(vision), Some(detection)) =
                     (self.saw_vision_2014, &mut self.vision, &packet.detection)
@@ -225,8 +240,24 @@ impl FrameBuilder {
             vision: self.vision.as_ref().map(VisionWorld::stats),
             frames: self.frames,
             geometry: self.geometry.origin(),
-            warnings: self.warnings.clone(),
+            receive_steps_back: self.receive_steps_back,
+            largest_step_back_s: s_from_ns(self.largest_step_back_ns),
+            warnings: self.warnings(),
         }
+    }
+
+    /// The warnings so far, with one about receive times that went backwards.
+    fn warnings(&self) -> Vec<String> {
+        let mut warnings = self.warnings.clone();
+        if self.receive_steps_back > 0 {
+            warnings.push(format!(
+                "receive timestamps went backwards {} times (by up to {:.1} ms); those \
+                 messages were used in file order",
+                self.receive_steps_back,
+                s_from_ns(self.largest_step_back_ns) * 1e3
+            ));
+        }
+        warnings
     }
 
     fn world_s(&self, ns: i64) -> f64 {
@@ -326,7 +357,11 @@ impl FrameBuilder {
 
     fn state_at(&mut self, t: f64) -> (Option<BallState>, Vec<RobotState>) {
         match (self.source, &mut self.tracker, &mut self.vision) {
-            (Some(ActiveSource::Tracker), Some(tracker), _) => tracker.state_at(t),
+            (Some(ActiveSource::Tracker), Some(tracker), _) => {
+                let state = tracker.state_at(t);
+                self.warnings.extend(tracker.take_warnings());
+                state
+            }
             (Some(ActiveSource::Vision), _, Some(vision)) => vision.state_at(t),
             _ => (None, Vec::new()),
         }
@@ -335,11 +370,32 @@ impl FrameBuilder {
     fn default_geometry(&mut self) {
         let division = Division::from_robots_per_team(self.most_robots_per_team);
         self.geometry.set_default(division);
+        if let Some(vision) = &mut self.vision {
+            let geometry = division.geometry();
+            vision.set_field(FieldBounds {
+                half_length_m: geometry.field_length_m / 2.0,
+                half_width_m: geometry.field_width_m / 2.0,
+                ball_radius_m: geometry.ball_radius_m,
+            });
+        }
         self.warnings.push(format!(
             "no geometry packet in the first {:.1} s; using the standard Division {division:?} \
              field ({} robots per team seen)",
             self.config.geometry_wait_s, self.most_robots_per_team
         ));
+        self.release_pending();
+    }
+
+    /// Passes new geometry to the vision filters and releases the frames waiting for it.
+    fn geometry_changed(&mut self) {
+        if let (Some(vision), Some(geometry)) = (&mut self.vision, self.geometry.geometry()) {
+            vision.set_field(FieldBounds {
+                half_length_m: geometry.field_length_m / 2.0,
+                half_width_m: geometry.field_width_m / 2.0,
+                ball_radius_m: geometry.ball_radius_m,
+            });
+            vision.set_cameras(self.geometry.cameras());
+        }
         self.release_pending();
     }
 
@@ -409,5 +465,101 @@ pub fn frames<I: IntoIterator<Item = LogMessage>>(
         messages: messages.into_iter(),
         builder: FrameBuilder::new(config.clone()),
         done: false,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::error::Position;
+    use crate::proto;
+
+    /// Camera `camera` seeing robot yellow 1 at x = 1 m/s × true time; its clock runs `ahead`
+    /// s ahead of the receive clock.
+    fn vision(camera: u32, true_s: f64, ahead: f64) -> Message {
+        Message::Vision2014(Box::new(proto::SslWrapperPacket {
+            detection: Some(proto::SslDetectionFrame {
+                frame_number: Some(1),
+                t_capture: Some(true_s + ahead),
+                t_sent: Some(true_s + ahead + 0.002),
+                camera_id: Some(camera),
+                robots_yellow: vec![proto::SslDetectionRobot {
+                    confidence: Some(0.9),
+                    robot_id: Some(1),
+                    x: Some((true_s - 1000.0) as f32 * 1000.0),
+                    y: Some(0.0),
+                    orientation: Some(0.0),
+                    ..Default::default()
+                }],
+                ..Default::default()
+            }),
+            ..Default::default()
+        }))
+    }
+
+    #[test]
+    fn a_sender_18_s_ahead_and_receive_times_stepping_back() {
+        let config = WorldConfig {
+            source: SourceChoice::Vision,
+            ..Default::default()
+        };
+        let mut builder = FrameBuilder::new(config);
+        let mut frames = Vec::new();
+        let mut index = 0u64;
+        let mut push = |builder: &mut FrameBuilder, receive_s: f64, message: Message| {
+            builder.push(&LogMessage {
+                position: Position {
+                    byte: 16 + index * 100,
+                    message: index,
+                },
+                receive_ns: (receive_s * 1e9).round() as i64,
+                message,
+            });
+            index += 1;
+        };
+        for i in 0..180u64 {
+            let t = 1000.0 + i as f64 / 60.0;
+            // Two cameras on the robot (an overlap), 4 ms latency; in every 20th frame the
+            // second camera's packet is stamped 2.4 ms before the first one's.
+            push(&mut builder, t + 0.004, vision(0, t, 18.0));
+            let late = if i % 20 == 10 { t + 0.0016 } else { t + 0.006 };
+            push(&mut builder, late, vision(1, t + 0.002, 18.0));
+            while let Some(frame) = builder.pop_frame() {
+                frames.push(frame);
+            }
+        }
+        builder.finish();
+        while let Some(frame) = builder.pop_frame() {
+            frames.push(frame);
+        }
+        assert!(frames.len() > 150, "{} frames", frames.len());
+        assert!(
+            frames
+                .windows(2)
+                .all(|w| w[1].log_time_ns - w[0].log_time_ns == 16_666_667)
+        );
+        // The 18 s are taken out: the offset is the smallest receive − t_sent difference
+        // (−18 s − 2.4 ms, from an early stamp), so a frame at receive time T shows the robot
+        // at T + 2.4 ms.
+        // (Frames from 0.5 s on: the first frame that reveals the smallest delay is the 11th.)
+        let mut checked = 0;
+        for frame in frames.iter().filter(|f| f.t_s >= 0.5) {
+            if let Some(robot) = frame.robots.first() {
+                let expected = frame.log_time_ns as f64 * 1e-9 - 1000.0 + 0.0024;
+                assert!((robot.pos.x - expected).abs() < 0.002, "{frame:?}");
+                checked += 1;
+            }
+        }
+        assert!(checked > 120);
+        let stats = builder.stats();
+        assert_eq!(stats.receive_steps_back, 9);
+        assert!((stats.largest_step_back_s - 0.0024).abs() < 1e-6);
+        assert!(
+            stats
+                .warnings
+                .iter()
+                .any(|w| w.contains("went backwards 9 times"))
+        );
+        assert_eq!(stats.vision.map(|v| v.late_packets), Some(0));
     }
 }

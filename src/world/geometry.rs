@@ -6,6 +6,9 @@
 //! see `shared/reference/detection-practice.md` §3.4); the ball model defaults are TIGERs'
 //! (`Sumatra:config/geometry/DIV_A.txt`, §3.3 there).
 
+use std::collections::BTreeMap;
+
+use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
 use super::frame::Geometry;
@@ -105,6 +108,68 @@ impl BallModel {
     }
 }
 
+/// The chip ball model with fixed losses per bounce (`SSL_BallModelChipFixedLoss`): at each
+/// landing the horizontal speed is multiplied by `damping_xy_first_hop` (first landing) or
+/// `damping_xy_other_hops`, the vertical speed by `damping_z`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ChipModel {
+    /// Default 0.75 (TIGERs `DIV_A.txt`).
+    pub damping_xy_first_hop: f64,
+    /// Default 0.95 (TIGERs `DIV_A.txt`).
+    pub damping_xy_other_hops: f64,
+    /// Default 0.5 (TIGERs `DIV_A.txt`).
+    pub damping_z: f64,
+}
+
+impl Default for ChipModel {
+    fn default() -> Self {
+        ChipModel {
+            damping_xy_first_hop: 0.75,
+            damping_xy_other_hops: 0.95,
+            damping_z: 0.5,
+        }
+    }
+}
+
+impl ChipModel {
+    /// The model from a geometry packet's `models`, where its values are usable (in [0, 1]).
+    pub fn from_models(models: &proto::SslGeometryModels) -> Option<ChipModel> {
+        let chip = models.chip_fixed_loss.as_ref()?;
+        let model = ChipModel {
+            damping_xy_first_hop: chip.damping_xy_first_hop?,
+            damping_xy_other_hops: chip.damping_xy_other_hops?,
+            damping_z: chip.damping_z?,
+        };
+        [
+            model.damping_xy_first_hop,
+            model.damping_xy_other_hops,
+            model.damping_z,
+        ]
+        .iter()
+        .all(|d| (0.0..=1.0).contains(d))
+        .then_some(model)
+    }
+}
+
+/// Camera positions (m, world frame) by camera id, from the calibrations' derived world
+/// position (`derived_camera_world_tx/ty/tz`, mm). Cameras without a usable position (missing,
+/// not finite, or not above the field) are left out.
+pub fn camera_positions(
+    calib: &[proto::SslGeometryCameraCalibration],
+) -> BTreeMap<u32, Vector3<f64>> {
+    calib
+        .iter()
+        .filter_map(|c| {
+            let p = Vector3::new(
+                m_from_mm(c.derived_camera_world_tx?),
+                m_from_mm(c.derived_camera_world_ty?),
+                m_from_mm(c.derived_camera_world_tz?),
+            );
+            (p.iter().all(|v| v.is_finite()) && p.z > 0.0).then_some((c.camera_id?, p))
+        })
+        .collect()
+}
+
 /// A length in mm from the packet if it is there and positive, else the fallback (m).
 fn length_or(mm: Option<i32>, fallback_m: f64) -> f64 {
     match mm {
@@ -174,6 +239,8 @@ pub enum GeometryOrigin {
 pub struct GeometryTracker {
     current: Option<(Geometry, GeometryOrigin)>,
     ball_model: BallModel,
+    chip_model: ChipModel,
+    cameras: BTreeMap<u32, Vector3<f64>>,
 }
 
 impl GeometryTracker {
@@ -186,6 +253,14 @@ impl GeometryTracker {
         if let Some(model) = data.models.as_ref().and_then(BallModel::from_models) {
             self.ball_model = model;
         }
+        if let Some(model) = data.models.as_ref().and_then(ChipModel::from_models) {
+            self.chip_model = model;
+        }
+        self.push_calibrations(&data.calib);
+    }
+
+    fn push_calibrations(&mut self, calib: &[proto::SslGeometryCameraCalibration]) {
+        self.cameras.extend(camera_positions(calib));
     }
 
     /// Takes a type-2 geometry packet (ignored once type-4 geometry was seen).
@@ -193,6 +268,7 @@ impl GeometryTracker {
         if matches!(self.current, Some((_, GeometryOrigin::Packet))) {
             return;
         }
+        self.push_calibrations(&data.calib);
         if let Some(field) = &data.field {
             let fallback = self.fallback();
             self.current = Some((
@@ -219,6 +295,15 @@ impl GeometryTracker {
 
     pub fn ball_model(&self) -> BallModel {
         self.ball_model
+    }
+
+    pub fn chip_model(&self) -> ChipModel {
+        self.chip_model
+    }
+
+    /// Camera positions by id (m), from the calibrations seen so far.
+    pub fn cameras(&self) -> &BTreeMap<u32, Vector3<f64>> {
+        &self.cameras
     }
 
     fn fallback(&self) -> Geometry {
@@ -289,6 +374,7 @@ mod tests {
             ..Default::default()
         };
         tracker.push(&data);
+        assert_eq!(tracker.chip_model(), ChipModel::default());
         assert_eq!(tracker.origin(), Some(GeometryOrigin::Packet));
         assert_eq!(tracker.geometry().map(|g| g.field_length_m), Some(12.0));
         assert_eq!(tracker.ball_model().acc_slide_mps2, 2.5);
@@ -298,6 +384,20 @@ mod tests {
         };
         tracker.push_legacy(&legacy);
         assert_eq!(tracker.origin(), Some(GeometryOrigin::Packet));
+    }
+
+    #[test]
+    fn camera_positions_from_calibration() {
+        let calib = |id, z| proto::SslGeometryCameraCalibration {
+            camera_id: Some(id),
+            derived_camera_world_tx: Some(-4725.0),
+            derived_camera_world_ty: Some(-2400.0),
+            derived_camera_world_tz: Some(z),
+            ..Default::default()
+        };
+        let cameras = camera_positions(&[calib(0, 6000.0), calib(1, f32::NAN), calib(2, -1.0)]);
+        assert_eq!(cameras.len(), 1);
+        assert!((cameras[&0] - Vector3::new(-4.725, -2.4, 6.0)).norm() < 1e-9);
     }
 
     #[test]

@@ -19,5 +19,5 @@ pub mod vision;
 pub use config::{SourceChoice, WorldConfig};
 pub use frame::{BallState, Frame, Geometry, RefereeState, RobotKey, RobotState, Team};
 pub use frame_builder::{ActiveSource, FrameBuilder, Frames, WorldStats, frames};
-pub use geometry::{BallModel, Division, GeometryOrigin};
+pub use geometry::{BallModel, ChipModel, Division, GeometryOrigin};
 pub use tracker::TrackerSourceInfo;

@@ -1,7 +1,15 @@
-//! States from tracker packets (type 5, `TrackerWrapperPacket`): one source is chosen (by name
-//! or uuid, or the one with the most frames), its frames are queued by sample time, and each
-//! output frame takes the newest tracker frame at or before its time, extrapolated with the
-//! tracked velocities. Tracker positions are already in metres.
+//! States from tracker packets (type 5, `TrackerWrapperPacket`). Every source (by `uuid`) keeps
+//! its own clock offset and queue of frames in sample time; each output frame takes the newest
+//! frame of the *active* source at or before its time, extrapolated with the tracked velocities.
+//! Tracker positions are already in metres.
+//!
+//! Which source is active: the one pinned by name or uuid (`--tracker`; only matching sources
+//! are used, so a restart under the same name continues), else the preferred one (the `frames`
+//! command's pre-scan), else the first seen, replaced by another only when that one has
+//! [`SWITCH_LEAD_FRAMES`] more frames. When the active source has no frame within
+//! [`MAX_EXTRAPOLATION_S`] of an output frame (it went silent, or restarted under a new uuid),
+//! the frame is taken from another live source instead, and a warning names the switch; the
+//! preferred source takes over again as soon as it is live.
 
 use std::collections::{BTreeMap, VecDeque};
 
@@ -13,7 +21,8 @@ use super::units::wrap_angle;
 use crate::proto;
 
 /// A tracker frame older than this (s) at an output frame's time is not used: the tracker
-/// sends at 60 Hz, so 0.1 s means several frames were lost.
+/// sends at 60 Hz, so 0.1 s means several frames were lost. It is also how soon another
+/// source takes over from a silent one (the issue asks for less than 0.5 s).
 pub const MAX_EXTRAPOLATION_S: f64 = 0.1;
 /// With automatic selection, another source replaces the active one only when it has this
 /// many more frames (1 s at 60 Hz), so two sources of equal rate do not alternate.
@@ -35,15 +44,43 @@ struct Sample {
     robots: Vec<RobotState>,
 }
 
+/// One source: what was seen of it, its clock and its queued frames.
+#[derive(Debug)]
+struct Source {
+    info: TrackerSourceInfo,
+    /// Whether `--tracker` allows it (always, when nothing is pinned).
+    usable: bool,
+    clock: ClockSync,
+    queue: VecDeque<Sample>,
+    newest_t: Option<f64>,
+}
+
+impl Source {
+    /// Drops frames older than the newest one at or before `t`.
+    fn trim(&mut self, t: f64) {
+        while self.queue.len() > 1 && self.queue.get(1).is_some_and(|s| s.t <= t) {
+            self.queue.pop_front();
+        }
+    }
+
+    /// The frame to extrapolate to `t`, if it is recent enough.
+    fn sample_at(&self, t: f64) -> Option<&Sample> {
+        self.queue
+            .front()
+            .filter(|s| s.t <= t && t - s.t <= MAX_EXTRAPOLATION_S)
+    }
+}
+
 /// The tracker path of the world model.
 #[derive(Debug)]
 pub struct TrackerPath {
-    wanted: Option<String>,
-    sources: BTreeMap<String, TrackerSourceInfo>,
+    pin: Option<String>,
+    preferred: Option<String>,
+    sources: BTreeMap<String, Source>,
     active: Option<String>,
-    queue: VecDeque<Sample>,
-    clock: ClockSync,
-    newest_t: Option<f64>,
+    /// The last output time asked for (frames of other sources before it are dropped).
+    last_t: f64,
+    warnings: Vec<String>,
 }
 
 fn team_of(value: Option<i32>) -> Option<Team> {
@@ -67,33 +104,50 @@ fn vec3_xy(v: Option<&proto::Vector3>) -> Option<(Vector2<f64>, Option<f64>)> {
     (p.x.is_finite() && p.y.is_finite()).then_some((p, z))
 }
 
+fn matches(wanted: &str, info: &TrackerSourceInfo) -> bool {
+    wanted == info.uuid || wanted == info.source_name
+}
+
+fn describe(info: &TrackerSourceInfo) -> String {
+    format!("{} ({})", info.source_name, info.uuid)
+}
+
 impl TrackerPath {
-    /// `wanted` selects a source by `source_name` or `uuid`; `None` takes the one with the
-    /// most frames.
-    pub fn new(wanted: Option<String>) -> Self {
+    /// `pin` restricts the path to sources with that `source_name` or `uuid`; `preferred`
+    /// (same matching) is used whenever it is live; with neither, the first source is used
+    /// until another one has a clear lead in frames.
+    pub fn new(pin: Option<String>, preferred: Option<String>) -> Self {
         TrackerPath {
-            wanted,
+            pin,
+            preferred,
             sources: BTreeMap::new(),
             active: None,
-            queue: VecDeque::new(),
-            clock: ClockSync::default(),
-            newest_t: None,
+            last_t: f64::NEG_INFINITY,
+            warnings: Vec::new(),
         }
     }
 
     /// The sources seen so far, by uuid.
     pub fn sources(&self) -> impl Iterator<Item = &TrackerSourceInfo> {
-        self.sources.values()
+        self.sources.values().map(|s| &s.info)
     }
 
     /// The source in use.
     pub fn active(&self) -> Option<&TrackerSourceInfo> {
-        self.active.as_ref().and_then(|uuid| self.sources.get(uuid))
+        self.active
+            .as_ref()
+            .and_then(|uuid| self.sources.get(uuid))
+            .map(|s| &s.info)
     }
 
-    /// Whether any frame of the selected source arrived.
+    /// Whether any frame of a usable source arrived.
     pub fn has_frames(&self) -> bool {
-        self.newest_t.is_some()
+        self.sources.values().any(|s| s.newest_t.is_some())
+    }
+
+    /// Warnings about source switches since the last call.
+    pub fn take_warnings(&mut self) -> Vec<String> {
+        std::mem::take(&mut self.warnings)
     }
 
     /// Takes one tracker packet received at `receive_s` (world seconds); `epoch_s` is the
@@ -102,74 +156,147 @@ impl TrackerPath {
         let Some(frame) = &packet.tracked_frame else {
             return;
         };
-        let uuid = packet.uuid().to_owned();
-        let name = packet.source_name().to_owned();
-        let info = self
-            .sources
-            .entry(uuid.clone())
-            .or_insert_with(|| TrackerSourceInfo {
-                uuid: uuid.clone(),
-                source_name: name.clone(),
+        let uuid = packet.uuid();
+        if !self.sources.contains_key(uuid) {
+            let info = TrackerSourceInfo {
+                uuid: uuid.to_owned(),
+                source_name: packet.source_name().to_owned(),
                 frames: 0,
-            });
-        info.frames += 1;
-        info.source_name = name.clone();
-        let frames = info.frames;
-        match &self.wanted {
-            Some(wanted) => {
-                if *wanted != uuid && *wanted != name {
-                    return;
-                }
-                self.active = Some(uuid.clone());
-            }
-            None => {
-                let active_frames = self
-                    .active
-                    .as_ref()
-                    .and_then(|a| self.sources.get(a))
-                    .map_or(0, |s| s.frames);
-                let is_active = self.active.as_deref() == Some(uuid.as_str());
-                if self.active.is_none()
-                    || (!is_active && frames > active_frames + SWITCH_LEAD_FRAMES)
-                {
-                    self.active = Some(uuid.clone());
-                    self.queue.clear();
-                    self.newest_t = None;
-                }
-            }
+            };
+            let usable = self.pin.as_deref().is_none_or(|pin| matches(pin, &info));
+            self.sources.insert(
+                uuid.to_owned(),
+                Source {
+                    info,
+                    usable,
+                    clock: ClockSync::default(),
+                    queue: VecDeque::new(),
+                    newest_t: None,
+                },
+            );
         }
-        if self.active.as_deref() != Some(uuid.as_str()) {
+        let Some(source) = self.sources.get_mut(uuid) else {
+            return;
+        };
+        source.info.frames += 1;
+        if !source.usable {
             return;
         }
         let Some(timestamp) = frame.timestamp.filter(|t| t.is_finite()) else {
             return;
         };
-        let t = self.clock.to_receive_clock(receive_s, timestamp - epoch_s);
-        if self.newest_t.is_some_and(|newest| t <= newest) {
+        let t = source
+            .clock
+            .to_receive_clock(receive_s, timestamp - epoch_s);
+        if source.newest_t.is_some_and(|newest| t <= newest) {
             return;
         }
-        self.newest_t = Some(t);
-        self.queue.push_back(convert(frame, t));
+        source.newest_t = Some(t);
+        source.queue.push_back(convert(frame, t));
+        let last_t = self.last_t;
+        source.trim(last_t);
+        let frames = source.info.frames;
+        self.choose_on_frames(uuid, frames);
     }
 
-    /// The newest sample time seen (world s), if any.
+    /// Automatic choice by frame count: the first source, or one with a clear lead.
+    fn choose_on_frames(&mut self, uuid: &str, frames: u64) {
+        let active_frames = self
+            .active
+            .as_ref()
+            .and_then(|a| self.sources.get(a))
+            .map_or(0, |s| s.info.frames);
+        let is_active = self.active.as_deref() == Some(uuid);
+        let preferred_active = match (&self.preferred, self.active()) {
+            (Some(preferred), Some(active)) => matches(preferred, active),
+            _ => false,
+        };
+        let is_preferred = self.preferred.as_deref().is_some_and(|p| {
+            self.sources
+                .get(uuid)
+                .is_some_and(|source| matches(p, &source.info))
+        });
+        let switch = if self.active.is_none() {
+            None
+        } else if is_preferred && !preferred_active {
+            Some("the preferred source is back")
+        } else if !is_active && !preferred_active && frames > active_frames + SWITCH_LEAD_FRAMES {
+            Some("it has more frames")
+        } else {
+            return;
+        };
+        let warning = match (switch, self.active(), self.sources.get(uuid)) {
+            (Some(reason), Some(from), Some(to)) => Some(format!(
+                "at {:.2} s: switching from tracker source {} to {} ({reason})",
+                to.newest_t.unwrap_or(f64::NAN),
+                describe(from),
+                describe(&to.info)
+            )),
+            _ => None,
+        };
+        self.warnings.extend(warning);
+        self.active = Some(uuid.to_owned());
+    }
+
+    /// The newest sample time of the active source (world s), if any.
     pub fn newest_t(&self) -> Option<f64> {
-        self.newest_t
+        self.active
+            .as_ref()
+            .and_then(|uuid| self.sources.get(uuid))
+            .and_then(|s| s.newest_t)
     }
 
-    /// The state at world time `t` (non-decreasing between calls): the newest tracker frame at
-    /// or before `t`, extrapolated to `t`.
-    pub fn state_at(&mut self, t: f64) -> (Option<BallState>, Vec<RobotState>) {
-        while self.queue.len() > 1 && self.queue.get(1).is_some_and(|s| s.t <= t) {
-            self.queue.pop_front();
+    /// The source to use at `t`: the active one while it is live, else (with a warning) the
+    /// preferred one or the live source with the most frames.
+    fn live_source_at(&mut self, t: f64) -> Option<String> {
+        let live = |s: &Source| s.usable && s.sample_at(t).is_some();
+        if let Some(active) = self.active.as_ref().and_then(|a| self.sources.get(a))
+            && live(active)
+        {
+            return self.active.clone();
         }
-        let Some(sample) = self.queue.front().filter(|s| s.t <= t) else {
+        let replacement = self.sources.values().filter(|s| live(s)).max_by_key(|s| {
+            let preferred = self
+                .preferred
+                .as_deref()
+                .is_some_and(|p| matches(p, &s.info));
+            (preferred, s.info.frames)
+        })?;
+        let to = describe(&replacement.info);
+        let uuid = replacement.info.uuid.clone();
+        let from = self
+            .active
+            .as_ref()
+            .and_then(|a| self.sources.get(a))
+            .map(|s| {
+                let silent = s.newest_t.map_or(0.0, |n| t - n);
+                format!(
+                    "tracker source {} sent nothing for {silent:.2} s",
+                    describe(&s.info)
+                )
+            });
+        if let Some(from) = from {
+            self.warnings
+                .push(format!("at {t:.2} s: {from}; continuing from {to}"));
+        }
+        self.active = Some(uuid.clone());
+        Some(uuid)
+    }
+
+    /// The state at world time `t` (non-decreasing between calls): the newest frame of the
+    /// source in use at or before `t`, extrapolated to `t`.
+    pub fn state_at(&mut self, t: f64) -> (Option<BallState>, Vec<RobotState>) {
+        self.last_t = t;
+        for source in self.sources.values_mut() {
+            source.trim(t);
+        }
+        let Some(uuid) = self.live_source_at(t) else {
+            return (None, Vec::new());
+        };
+        let Some(sample) = self.sources.get(&uuid).and_then(|s| s.sample_at(t)) else {
             return (None, Vec::new());
         };
         let dt = t - sample.t;
-        if dt > MAX_EXTRAPOLATION_S {
-            return (None, Vec::new());
-        }
         let ball = sample.ball.map(|b| BallState {
             pos: b.pos + b.vel * dt,
             ..b
@@ -278,7 +405,7 @@ mod tests {
 
     #[test]
     fn extrapolates_newest_frame() {
-        let mut path = TrackerPath::new(None);
+        let mut path = TrackerPath::new(None, None);
         path.push(&packet("a", 100.0, 0.0), 0.005, 100.0);
         path.push(&packet("a", 100.1, 0.1), 0.105, 100.0);
         let (ball, robots) = path.state_at(0.05);
@@ -301,12 +428,86 @@ mod tests {
 
     #[test]
     fn selects_by_name_or_uuid() {
-        let mut path = TrackerPath::new(Some("name-b".into()));
+        let mut path = TrackerPath::new(Some("name-b".into()), None);
         path.push(&packet("a", 100.0, 0.0), 0.005, 100.0);
         assert!(!path.has_frames());
         path.push(&packet("b", 100.0, 0.0), 0.005, 100.0);
         assert!(path.has_frames());
         assert_eq!(path.active().map(|s| s.uuid.as_str()), Some("b"));
         assert_eq!(path.sources().count(), 2);
+    }
+
+    #[test]
+    fn silent_source_is_replaced_within_a_frame_and_the_switch_is_named() {
+        // Source a (preferred) goes silent from 1.0 s to 2.0 s; b sends throughout with an
+        // offset clock (18 s ahead) and 12 ms more latency. Frames every 1/60 s.
+        let mut path = TrackerPath::new(None, Some("a".into()));
+        let mut worst_gap = 0.0f64;
+        let mut last_with_state = 0.0;
+        for i in 0..180 {
+            let t = f64::from(i) / 60.0;
+            let x = t as f32;
+            if !(1.0..2.0).contains(&t) {
+                path.push(&packet("a", 100.0 + t, x), t + 0.005, 100.0);
+            }
+            path.push(&packet("b", 118.0 + t, x), t + 0.017, 100.0);
+            if i > 2 {
+                let frame_t = t - 0.02;
+                let (ball, robots) = path.state_at(frame_t);
+                if let Some(ball) = ball {
+                    // Both sources report the same ball: the offset of b is taken out.
+                    assert!(
+                        (ball.pos.x - frame_t).abs() < 0.02,
+                        "at {frame_t}: {ball:?}"
+                    );
+                    assert_eq!(robots.len(), 1);
+                    worst_gap = worst_gap.max(frame_t - last_with_state);
+                    last_with_state = frame_t;
+                }
+            }
+        }
+        assert!(worst_gap < 0.5, "frames resumed after {worst_gap} s");
+        assert!(
+            worst_gap < 0.12,
+            "within one extrapolation limit: {worst_gap} s"
+        );
+        let warnings = path.take_warnings();
+        assert_eq!(warnings.len(), 2, "{warnings:?}");
+        assert!(
+            warnings[0].contains("name-a (a) sent nothing"),
+            "{warnings:?}"
+        );
+        assert!(
+            warnings[0].contains("continuing from name-b (b)"),
+            "{warnings:?}"
+        );
+        assert!(warnings[1].contains("to name-a (a) (the preferred source is back)"));
+        assert_eq!(path.active().map(|s| s.uuid.as_str()), Some("a"));
+    }
+
+    #[test]
+    fn restart_under_a_new_uuid_continues() {
+        let mut path = TrackerPath::new(None, None);
+        for i in 0..120 {
+            let t = f64::from(i) / 60.0;
+            let uuid = if t < 1.0 { "old" } else { "new" };
+            path.push(&packet(uuid, 100.0 + t, 0.0), t + 0.005, 100.0);
+            if i > 0 {
+                assert!(path.state_at(t - 0.01).0.is_some(), "frame at {t}");
+            }
+        }
+        assert_eq!(path.active().map(|s| s.uuid.as_str()), Some("new"));
+        assert_eq!(path.take_warnings().len(), 1);
+    }
+
+    #[test]
+    fn a_pinned_source_is_not_replaced() {
+        let mut path = TrackerPath::new(Some("a".into()), None);
+        path.push(&packet("a", 100.0, 0.0), 0.005, 100.0);
+        path.push(&packet("b", 100.0, 0.0), 0.005, 100.0);
+        path.push(&packet("b", 100.5, 0.0), 0.505, 100.0);
+        assert!(path.state_at(0.01).0.is_some());
+        assert!(path.state_at(0.5).0.is_none(), "b is never used");
+        assert!(path.take_warnings().is_empty());
     }
 }

@@ -10,13 +10,25 @@
 //! from a least-squares fit of the candidate. That follows a kick within two camera frames.
 //! Without measurements the track is predicted (`visible = false`) for up to
 //! [`BallFilterConfig::max_coast_s`].
+//!
+//! **One game ball.** Where the field is known ([`BallFilter::set_field`]), a ball wholly
+//! beyond a field line (centre more than one ball radius outside: out of play by the rules'
+//! definition of the ball leaving the field) is not the game ball while a track inside the
+//! field is alive: a candidate outside the field never replaces it (a spare ball beside the
+//! field, a false detection on the boundary). The other way round, while the track is outside
+//! the field a confirmed candidate inside it takes over at once, even though the outside ball
+//! is still being measured: the filter returns to the real ball as soon as it is seen twice.
+//! The real ball still leaves the field tracked (it crosses the line in-gate), and a ball
+//! outside is taken when no track is alive (the game ball was lost for
+//! [`BallFilterConfig::max_coast_s`]).
 
-use nalgebra::Vector2;
+use nalgebra::{Vector2, Vector3};
 use serde::{Deserialize, Serialize};
 
+use super::chip::{ChipTracker, FlightState, Projected};
 use super::kalman::AxisCov;
 use crate::world::frame::BallState;
-use crate::world::geometry::BallModel;
+use crate::world::geometry::{BallModel, ChipModel};
 
 /// The most outlier candidates kept at once (the oldest is dropped for a new one).
 pub const MAX_CANDIDATES: usize = 4;
@@ -99,6 +111,19 @@ pub struct BallMeasurement {
     pub pos: Vector2<f64>,
     /// Whether the detection lies near a robot (see [`BallFilterConfig::near_robot_m`]).
     pub near_robot: bool,
+    /// Position (m) of the camera that saw it, when the geometry calibration gives one: the
+    /// chip fit needs it.
+    pub camera: Option<Vector3<f64>>,
+}
+
+impl BallMeasurement {
+    fn projected(&self) -> Option<Projected> {
+        self.camera.map(|camera| Projected {
+            t: self.t,
+            pos: self.pos,
+            camera,
+        })
+    }
 }
 
 /// Counters of the ball filter.
@@ -112,6 +137,10 @@ pub struct BallFilterStats {
     pub restarts: u64,
     /// Tracks dropped after coasting too long.
     pub lost: u64,
+    /// Confirmed candidates outside the field not taken while the game ball was inside.
+    pub rejected_outside: u64,
+    /// Chip kicks found (flights above robot height).
+    pub chips: u64,
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -131,6 +160,8 @@ struct Track {
 #[derive(Clone, Debug, Default)]
 struct Candidate {
     points: Vec<(f64, Vector2<f64>)>,
+    /// The points whose camera is known, for the chip fit.
+    projected: Vec<Projected>,
     near_robot: bool,
 }
 
@@ -251,11 +282,32 @@ impl Candidate {
     }
 }
 
+/// The field lines for the game-ball rule: half length, half width and ball radius (m).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FieldBounds {
+    pub half_length_m: f64,
+    pub half_width_m: f64,
+    pub ball_radius_m: f64,
+}
+
+impl FieldBounds {
+    /// Whether a ball centred at `pos` lies wholly beyond a field line.
+    pub fn outside(&self, pos: Vector2<f64>) -> bool {
+        pos.x.abs() > self.half_length_m + self.ball_radius_m
+            || pos.y.abs() > self.half_width_m + self.ball_radius_m
+    }
+}
+
 /// The ball filter (see the module documentation).
 #[derive(Clone, Debug)]
 pub struct BallFilter {
     config: BallFilterConfig,
     model: BallModel,
+    chip_model: ChipModel,
+    field: Option<FieldBounds>,
+    chip: ChipTracker,
+    /// Whether detections came with camera positions: heights are known then.
+    heights_known: bool,
     track: Option<Track>,
     candidates: Vec<Candidate>,
     stats: BallFilterStats,
@@ -266,6 +318,10 @@ impl BallFilter {
         BallFilter {
             config,
             model: BallModel::default(),
+            chip_model: ChipModel::default(),
+            field: None,
+            chip: ChipTracker::default(),
+            heights_known: false,
             track: None,
             candidates: Vec::new(),
             stats: BallFilterStats::default(),
@@ -277,8 +333,21 @@ impl BallFilter {
         self.model = model;
     }
 
+    /// Uses the chip model from geometry.
+    pub fn set_chip_model(&mut self, model: ChipModel) {
+        self.chip_model = model;
+    }
+
+    /// Uses the field lines for the game-ball rule (see the module documentation).
+    pub fn set_field(&mut self, field: FieldBounds) {
+        self.field = Some(field);
+    }
+
     pub fn stats(&self) -> BallFilterStats {
-        self.stats
+        BallFilterStats {
+            chips: self.chip.chips,
+            ..self.stats
+        }
     }
 
     /// Takes one detection; detections must come in non-decreasing time.
@@ -290,7 +359,32 @@ impl BallFilter {
         {
             self.track = None;
             self.stats.lost += 1;
+            self.chip.reset();
         }
+        self.heights_known |= m.camera.is_some();
+        if self.track.is_some() && self.chip.flying() {
+            match self.chip.state_at(m.t, &self.chip_model) {
+                Some(FlightState::Rolling { t, pos, vel }) => self.roll_from(t, pos, vel),
+                _ => {
+                    let sigma = self.config.measurement_sigma_m;
+                    let taken = m
+                        .projected()
+                        .is_some_and(|p| self.chip.flight_point(p, &self.chip_model, sigma));
+                    if taken {
+                        if let Some(track) = &mut self.track {
+                            track.last_seen = m.t;
+                        }
+                        self.stats.accepted += 1;
+                        self.candidates.clear();
+                    } else {
+                        self.stats.outliers += 1;
+                        self.add_to_candidates(m);
+                    }
+                    return;
+                }
+            }
+        }
+        let config = &self.config;
         let r = config.measurement_sigma_m.powi(2);
         if let Some(track) = &mut self.track {
             let dt = m.t - track.t;
@@ -322,12 +416,43 @@ impl BallFilter {
                     track.v0 = speed + self.model.acc_slide_mps2 * since_restart;
                 }
                 self.stats.accepted += 1;
-                self.candidates.clear();
+                if let Some(p) = m.projected() {
+                    self.chip.ground_point(p, config.measurement_sigma_m);
+                }
+                // A measured track outside the field leaves the candidates inside it alive:
+                // they may be the real ball (see the module documentation).
+                let field = self.field;
+                let track_outside = field.is_some_and(|f| f.outside(track.pos));
+                self.candidates.retain(|c| {
+                    track_outside
+                        && field.is_some_and(|f| c.points.last().is_some_and(|p| !f.outside(p.1)))
+                });
                 return;
             }
         }
         self.stats.outliers += 1;
         self.add_to_candidates(m);
+    }
+
+    /// The flight's bounces ended at `t`: the ball rolls on from `pos` with `vel`.
+    fn roll_from(&mut self, t: f64, pos: Vector2<f64>, vel: Vector2<f64>) {
+        self.chip.land();
+        let Some(track) = &mut self.track else {
+            return;
+        };
+        let var = self.config.measurement_sigma_m.powi(2);
+        *track = Track {
+            t,
+            pos,
+            vel,
+            // The landing point is known to the flight fit's precision, the speed less well.
+            cov: AxisCov::diagonal(4.0 * var, 0.01),
+            // Rolling at once (the bounces took the sliding out of it).
+            v0: vel.norm() / self.model.k_switch.max(f64::EPSILON),
+            restart_t: t,
+            near_robot: false,
+            last_seen: track.last_seen,
+        };
     }
 
     fn add_to_candidates(&mut self, m: BallMeasurement) {
@@ -358,6 +483,12 @@ impl BallFilter {
             candidate.points.remove(0);
         }
         candidate.points.push((m.t, m.pos));
+        if let Some(p) = m.projected() {
+            if candidate.projected.len() >= MAX_CANDIDATE_POINTS {
+                candidate.projected.remove(0);
+            }
+            candidate.projected.push(p);
+        }
         candidate.near_robot |= m.near_robot;
         let span = candidate.points.last().map_or(0.0, |p| p.0)
             - candidate.points.first().map_or(0.0, |p| p.0);
@@ -370,8 +501,21 @@ impl BallFilter {
         if fit.vel.norm() > config.max_speed_mps {
             return;
         }
+        // The game-ball rule: an alive track inside the field is not replaced by a ball
+        // outside it (the candidate is kept while it lasts).
+        let outside = |pos| self.field.is_some_and(|f| f.outside(pos));
+        if let Some(track) = &self.track
+            && m.t - track.last_seen <= config.max_coast_s
+            && outside(fit.pos)
+            && !outside(track.pos)
+        {
+            self.stats.rejected_outside += 1;
+            return;
+        }
         let near_robot = candidate.near_robot;
         let restart_t = candidate.points.first().map_or(fit.t, |p| p.0);
+        self.chip
+            .restart(restart_t, &candidate.projected, config.measurement_sigma_m);
         self.candidates.remove(index);
         self.stats.restarts += 1;
         self.track = Some(Track {
@@ -393,208 +537,43 @@ impl BallFilter {
         if since_seen > self.config.max_coast_s {
             return None;
         }
-        let (pos, vel) = track.propagate(t - track.t, &self.model);
+        let visible = since_seen <= self.config.visible_within_s;
+        let ground = self.heights_known.then_some(0.0);
+        let (pos, vel) = match self.chip.state_at(t, &self.chip_model) {
+            Some(FlightState::Flying { pos, vel, height_m }) => {
+                return Some(BallState {
+                    pos,
+                    vel,
+                    height_m: Some(height_m),
+                    visible,
+                });
+            }
+            Some(FlightState::Rolling {
+                t: t_land,
+                pos,
+                vel,
+            }) => {
+                let rolling = Track {
+                    t: t_land,
+                    pos,
+                    vel,
+                    v0: vel.norm() / self.model.k_switch.max(f64::EPSILON),
+                    near_robot: false,
+                    ..track
+                };
+                rolling.propagate(t - t_land, &self.model)
+            }
+            None => track.propagate(t - track.t, &self.model),
+        };
         Some(BallState {
             pos,
             vel,
-            height_m: None,
-            visible: since_seen <= self.config.visible_within_s,
+            height_m: ground,
+            visible,
         })
     }
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// A deterministic pseudo-random N(0, σ) sequence (Box–Muller on a xorshift).
-    struct Noise(u64);
-    impl Noise {
-        fn uniform(&mut self) -> f64 {
-            self.0 ^= self.0 << 13;
-            self.0 ^= self.0 >> 7;
-            self.0 ^= self.0 << 17;
-            (self.0 >> 11) as f64 / (1u64 << 53) as f64
-        }
-        fn normal(&mut self, sigma: f64) -> f64 {
-            let u1 = self.uniform().max(1e-12);
-            let u2 = self.uniform();
-            sigma * (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
-        }
-    }
-
-    /// True ball on the two-phase model, kicked at `t_kick` from the origin along +x.
-    fn truth(t: f64, t_kick: f64, v0: f64) -> (Vector2<f64>, Vector2<f64>) {
-        let track = Track {
-            t: 0.0,
-            pos: Vector2::zeros(),
-            vel: Vector2::new(v0, 0.0),
-            cov: AxisCov::diagonal(0.0, 0.0),
-            v0,
-            restart_t: 0.0,
-            near_robot: false,
-            last_seen: 0.0,
-        };
-        if t < t_kick {
-            return (Vector2::zeros(), Vector2::zeros());
-        }
-        track.propagate(t - t_kick, &BallModel::default())
-    }
-
-    fn run(
-        filter: &mut BallFilter,
-        noise: &mut Noise,
-        times: impl Iterator<Item = f64>,
-        kick: (f64, f64),
-        skip: impl Fn(f64) -> bool,
-    ) -> Vec<(f64, BallState, Vector2<f64>, Vector2<f64>)> {
-        let mut out = Vec::new();
-        for t in times {
-            let (pos, vel) = truth(t, kick.0, kick.1);
-            if !skip(t) {
-                let z = pos + Vector2::new(noise.normal(0.002), noise.normal(0.002));
-                filter.update(BallMeasurement {
-                    t,
-                    pos: z,
-                    near_robot: false,
-                });
-            }
-            if let Some(state) = filter.state_at(t) {
-                out.push((t, state, pos, vel));
-            }
-        }
-        out
-    }
-
-    fn frames(n: usize) -> impl Iterator<Item = f64> {
-        (0..n).map(|i| i as f64 / 60.0)
-    }
-
-    #[test]
-    fn rolling_ball_is_tracked_closely() {
-        let mut filter = BallFilter::new(BallFilterConfig::default());
-        let mut noise = Noise(7);
-        let out = run(&mut filter, &mut noise, frames(240), (0.0, 4.0), |_| false);
-        let late: Vec<_> = out.iter().filter(|o| o.0 > 0.3).collect();
-        let pos_rmse = (late
-            .iter()
-            .map(|o| (o.1.pos - o.2).norm_squared())
-            .sum::<f64>()
-            / late.len() as f64)
-            .sqrt();
-        let vel_rmse = (late
-            .iter()
-            .map(|o| (o.1.vel - o.3).norm_squared())
-            .sum::<f64>()
-            / late.len() as f64)
-            .sqrt();
-        assert!(pos_rmse < 0.003, "position RMSE {pos_rmse}");
-        assert!(vel_rmse < 0.08, "velocity RMSE {vel_rmse}");
-    }
-
-    #[test]
-    fn kick_is_followed_within_100_ms() {
-        let mut filter = BallFilter::new(BallFilterConfig::default());
-        let mut noise = Noise(11);
-        let out = run(&mut filter, &mut noise, frames(120), (1.0, 5.0), |_| false);
-        assert_eq!(filter.stats().restarts, 2, "start and kick");
-        for o in out.iter().filter(|o| o.0 >= 1.1) {
-            assert!(
-                (o.1.vel - o.3).norm() < 0.2,
-                "at {}: {:?} vs {:?}",
-                o.0,
-                o.1.vel,
-                o.3
-            );
-        }
-    }
-
-    #[test]
-    fn kick_seen_by_two_cameras_at_once_is_followed() {
-        // In a camera overlap the ball comes twice, 0.4 ms apart: pairs must join one
-        // candidate instead of each pair giving a wild velocity.
-        let mut filter = BallFilter::new(BallFilterConfig::default());
-        let mut noise = Noise(13);
-        let mut last = None;
-        for t in frames(60).flat_map(|t| [t, t + 0.0004]) {
-            let (pos, vel) = truth(t, 0.5, 3.0);
-            filter.update(BallMeasurement {
-                t,
-                pos: pos + Vector2::new(noise.normal(0.002), noise.normal(0.002)),
-                near_robot: false,
-            });
-            last = filter.state_at(t).map(|s| (s, vel));
-        }
-        let (state, vel) = last.unwrap();
-        assert!(state.visible);
-        assert!((state.vel - vel).norm() < 0.1, "{:?} vs {vel:?}", state.vel);
-    }
-
-    #[test]
-    fn occlusion_is_bridged_and_marked_invisible() {
-        let mut filter = BallFilter::new(BallFilterConfig::default());
-        let mut noise = Noise(3);
-        let hidden = |t: f64| (1.0..1.3).contains(&t);
-        let out = run(&mut filter, &mut noise, frames(120), (0.2, 3.0), hidden);
-        for o in out.iter().filter(|o| o.0 < 1.0) {
-            eprintln!(
-                "T {:.3} {:.4} {:.4} {:?}",
-                o.0,
-                o.1.vel.x - o.3.x,
-                o.1.vel.y - o.3.y,
-                o.1.visible
-            );
-        }
-        let during: Vec<_> = out.iter().filter(|o| (1.1..1.3).contains(&o.0)).collect();
-        assert!(!during.is_empty());
-        for o in &during {
-            assert!(!o.1.visible);
-            assert!((o.1.pos - o.2).norm() < 0.02, "at {}", o.0);
-        }
-        assert!(out.iter().filter(|o| o.0 > 1.4).all(|o| o.1.visible));
-    }
-
-    #[test]
-    fn false_ball_is_rejected() {
-        let mut filter = BallFilter::new(BallFilterConfig::default());
-        let mut noise = Noise(5);
-        for (i, t) in frames(60).enumerate() {
-            filter.update(BallMeasurement {
-                t,
-                pos: Vector2::new(noise.normal(0.002), noise.normal(0.002)),
-                near_robot: false,
-            });
-            if i == 30 {
-                filter.update(BallMeasurement {
-                    t,
-                    pos: Vector2::new(1.5, -0.7),
-                    near_robot: false,
-                });
-            }
-            let state = filter.state_at(t);
-            if i > 2 {
-                assert!(state.is_some_and(|s| s.pos.norm() < 0.01), "frame {i}");
-            }
-        }
-        assert_eq!(filter.stats().restarts, 1);
-        assert_eq!(
-            filter.stats().outliers,
-            3,
-            "the first two detections and the false ball"
-        );
-    }
-
-    #[test]
-    fn lost_after_max_coast() {
-        let mut filter = BallFilter::new(BallFilterConfig::default());
-        for t in frames(10) {
-            filter.update(BallMeasurement {
-                t,
-                pos: Vector2::zeros(),
-                near_robot: false,
-            });
-        }
-        assert!(filter.state_at(0.5).is_some());
-        assert!(filter.state_at(1.0).is_none());
-    }
-}
+#[path = "ball_filter_tests.rs"]
+mod tests;

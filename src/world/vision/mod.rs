@@ -14,21 +14,28 @@
 //! the frame time.
 
 pub mod ball_filter;
+pub mod camera_alignment;
+pub mod chip;
 pub mod kalman;
 pub mod robot_filter;
+pub mod robot_tracks;
 
 use std::cmp::{Ordering, Reverse};
 use std::collections::{BTreeMap, BinaryHeap, VecDeque};
 
-use nalgebra::Vector2;
+use nalgebra::{Vector2, Vector3};
 use serde::Serialize;
 
-pub use ball_filter::{BallFilter, BallFilterConfig, BallFilterStats, BallMeasurement};
+pub use ball_filter::{
+    BallFilter, BallFilterConfig, BallFilterStats, BallMeasurement, FieldBounds,
+};
 pub use robot_filter::{RobotFilterConfig, RobotMeasurement, RobotTrack};
+pub use robot_tracks::{AssociationStats, RobotTracks};
 
+use self::camera_alignment::CameraAlignment;
 use super::clock::ClockSync;
 use super::frame::{BallState, RobotKey, RobotState, Team};
-use super::geometry::BallModel;
+use super::geometry::{BallModel, ChipModel};
 use super::units::{m_from_mm, wrap_angle};
 use crate::proto;
 
@@ -51,8 +58,8 @@ pub struct VisionStats {
     pub nan_confidence: u64,
     /// Detections dropped for a non-finite position or a missing robot id.
     pub invalid_detections: u64,
-    /// Robot tracks restarted by a jump or a timeout.
-    pub robot_restarts: u64,
+    /// Robot detections, tracks restarted, misreads and ghosts.
+    pub robots: AssociationStats,
     pub ball: BallFilterStats,
 }
 
@@ -97,7 +104,10 @@ pub struct VisionWorld {
     ball: BallFilter,
     /// Ball detections released by the reorder buffer, in time order, not yet filtered.
     ball_queue: VecDeque<BallMeasurement>,
-    robots: BTreeMap<RobotKey, RobotTrack>,
+    robots: RobotTracks,
+    /// Camera positions from the geometry calibration, by camera id.
+    cameras: BTreeMap<u32, Vector3<f64>>,
+    alignment: CameraAlignment,
     stats: VisionStats,
 }
 
@@ -124,7 +134,9 @@ impl VisionWorld {
             clock: ClockSync::default(),
             ball: BallFilter::new(ball),
             ball_queue: VecDeque::new(),
-            robots: BTreeMap::new(),
+            robots: RobotTracks::default(),
+            cameras: BTreeMap::new(),
+            alignment: CameraAlignment::default(),
             stats: VisionStats::default(),
         }
     }
@@ -133,9 +145,26 @@ impl VisionWorld {
         self.ball.set_model(model);
     }
 
+    pub fn set_chip_model(&mut self, model: ChipModel) {
+        self.ball.set_chip_model(model);
+    }
+
+    /// Camera positions (m) by id, from the geometry calibration: ball detections then carry
+    /// them for the chip fit.
+    pub fn set_cameras(&mut self, cameras: &BTreeMap<u32, Vector3<f64>>) {
+        self.cameras.clone_from(cameras);
+        self.alignment.set_cameras(cameras);
+    }
+
+    /// The field lines, for the ball filter's game-ball rule.
+    pub fn set_field(&mut self, field: FieldBounds) {
+        self.ball.set_field(field);
+    }
+
     pub fn stats(&self) -> VisionStats {
         VisionStats {
             ball: self.ball.stats(),
+            robots: self.robots.stats(),
             ..self.stats
         }
     }
@@ -148,7 +177,13 @@ impl VisionWorld {
             return;
         };
         self.stats.packets += 1;
-        let t = self.clock.to_receive_clock(receive_s, t_capture - epoch_s);
+        // The offset comes from t_sent (transport latency only), where the sender gives it.
+        let sent = detection
+            .t_sent
+            .filter(|t| t.is_finite() && *t >= t_capture)
+            .unwrap_or(t_capture);
+        self.clock.observe(receive_s, sent - epoch_s);
+        let t = t_capture - epoch_s + self.clock.offset_s();
         let mut balls = Vec::with_capacity(detection.balls.len());
         for ball in &detection.balls {
             let c = confidence(ball.confidence);
@@ -246,28 +281,36 @@ impl VisionWorld {
         }
         *last = packet.t;
         self.last_processed = packet.t;
-        for (key, _, m) in &packet.robots {
-            match self.robots.get_mut(key) {
-                Some(track) => {
-                    if !track.update(m, &self.robot_config) {
-                        self.stats.robot_restarts += 1;
-                    }
-                }
-                None => {
-                    self.robots
-                        .insert(*key, RobotTrack::new(m, &self.robot_config));
-                }
-            }
+        let rotation = self.alignment.rotation(packet.camera);
+        for (key, _, raw) in &packet.robots {
+            let team = match key.team {
+                Team::Yellow => 0,
+                Team::Blue => 1,
+            };
+            let vel = self.robots.velocity(*key);
+            self.alignment
+                .observe((team, key.id), packet.camera, packet.t, raw.pos, vel);
+            let m = RobotMeasurement {
+                pos: self.alignment.correct(packet.camera, raw.pos),
+                theta_rad: raw.theta_rad.map(|theta| wrap_angle(theta + rotation)),
+                ..*raw
+            };
+            self.robots.update(*key, &m, &self.robot_config);
         }
-        for &(_, pos) in &packet.balls {
-            let near_robot = self.robots.values().any(|r| {
-                !r.timed_out(packet.t, &self.robot_config)
-                    && (r.pos() - pos).norm_squared() < self.near_robot_m * self.near_robot_m
-            });
+        let camera = self.cameras.get(&packet.camera).copied();
+        for &(_, raw) in &packet.balls {
+            let pos = self.alignment.correct(packet.camera, raw);
+            let near_robot =
+                self.robots
+                    .confirmed_at(packet.t, &self.robot_config)
+                    .any(|(_, r)| {
+                        (r.pos() - pos).norm_squared() < self.near_robot_m * self.near_robot_m
+                    });
             self.ball_queue.push_back(BallMeasurement {
                 t: packet.t,
                 pos,
                 near_robot,
+                camera,
             });
         }
     }
@@ -282,15 +325,8 @@ impl VisionWorld {
         }
         let config = &self.robot_config;
         let keep_from = t - config.fit_half_window_s.max(config.visible_within_s);
-        self.robots.retain(|_, track| {
-            track.forget_before(keep_from);
-            !track.timed_out(t, config)
-        });
-        let robots = self
-            .robots
-            .iter()
-            .map(|(key, track)| track.state_at(*key, t, config))
-            .collect();
+        self.robots.forget(t, keep_from, config);
+        let robots = self.robots.states_at(t, config);
         (self.ball.state_at(t), robots)
     }
 }
@@ -366,6 +402,48 @@ mod tests {
         assert!(robots.is_empty());
         assert_eq!(world.stats().nan_confidence, 1);
         assert_eq!(world.stats().duplicate_packets, 1);
+    }
+
+    #[test]
+    fn cameras_that_disagree_by_centimetres_merge_into_one_track() {
+        let mut world = VisionWorld::new(
+            0.05,
+            BallFilterConfig::default(),
+            RobotFilterConfig::default(),
+        );
+        let cameras: BTreeMap<u32, Vector3<f64>> = [
+            (0, Vector3::new(-1.5, 0.5, 4.0)),
+            (1, Vector3::new(1.5, 0.5, 4.0)),
+        ]
+        .into();
+        world.set_cameras(&cameras);
+        // Both cameras see the robot (x = 0.5 m/s × t − 1 m, y = 1 m) and a resting ball;
+        // camera 0 reports everything 15 mm too far in +x, camera 1 15 mm too far in −x.
+        let mut late_outliers = 0;
+        for i in 0..300 {
+            let t = f64::from(i) / 60.0;
+            let x_mm = (0.5 * t - 1.0) * 1000.0;
+            let outliers = world.stats().ball.outliers;
+            world.push(&detection(0, t, 15.0, (x_mm + 15.0) as f32), t + 0.004, 0.0);
+            world.push(
+                &detection(1, t + 0.007, -15.0, (x_mm + 3.5 - 15.0) as f32),
+                t + 0.011,
+                0.0,
+            );
+            let frame_t = t - 0.2;
+            if frame_t < 0.0 {
+                continue;
+            }
+            let (ball, robots) = world.state_at(frame_t);
+            if frame_t > 3.0 {
+                late_outliers += world.stats().ball.outliers - outliers;
+                assert_eq!(robots.len(), 1);
+                let want = Vector2::new(0.5 * frame_t - 1.0, 1.0);
+                assert!((robots[0].pos - want).norm() < 0.002, "{:?}", robots[0].pos);
+                assert!(ball.is_some_and(|b| b.pos.norm() < 0.002), "{ball:?}");
+            }
+        }
+        assert_eq!(late_outliers, 0, "both cameras' ball detections are in the gate");
     }
 
     #[test]

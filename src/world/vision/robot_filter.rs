@@ -30,6 +30,15 @@ pub const INITIAL_TURN_SIGMA_RADPS: f64 = 10.0;
 
 /// A local fit needs this many detections, at least one on each side of the frame time.
 pub const MIN_FIT_POINTS: usize = 5;
+/// A new track is reported only after this many detections: a real robot is seen in nearly
+/// every camera frame (60 Hz), a ghost in one frame (once, or twice in a camera overlap).
+pub const CONFIRM_DETECTIONS: u32 = 3;
+/// An unconfirmed track without a detection for this long (s) is dropped: three camera
+/// frames at 60 Hz.
+pub const UNCONFIRMED_TIMEOUT_S: f64 = 0.05;
+/// A robot is predicted with its velocity for at most this long (s) past its last detection,
+/// then held there: without detections its motion is unknown (the tracker path's limit too).
+pub const MAX_PREDICTION_S: f64 = 0.1;
 
 /// A local fit: position, velocity and, when every point had one, heading and turn rate.
 type LocalFit = (Vector2<f64>, Vector2<f64>, Option<(f64, f64)>);
@@ -54,7 +63,9 @@ pub struct RobotFilterConfig {
     /// A detection this far (m) from the prediction restarts the track. Default 0.5: a robot
     /// covers 0.05 m in one 60 Hz frame at 3 m/s.
     pub reset_distance_m: f64,
-    /// A robot without detections for this long (s) leaves the frames. Default 0.5.
+    /// A robot without detections for this long (s) leaves the frames; until then it stays
+    /// (predicted, `visible = false`) and keeps its track. Default 1.0: robots hidden by
+    /// others or by the goal for up to a second keep their identity (issue #12).
     pub timeout_s: f64,
     /// A robot measured within this long (s) before a frame is `visible`. Default 0.05.
     pub visible_within_s: f64,
@@ -72,7 +83,7 @@ impl Default for RobotFilterConfig {
             accel_noise: 0.3,
             angular_accel_noise: 2.0,
             reset_distance_m: 0.5,
-            timeout_s: 0.5,
+            timeout_s: 1.0,
             visible_within_s: 0.05,
             fit_half_window_s: 0.1,
         }
@@ -100,6 +111,9 @@ pub struct RobotTrack {
     theta_cov: AxisCov,
     has_theta: bool,
     last_seen: f64,
+    first_seen: f64,
+    /// Detections taken since the track started.
+    detections: u32,
     /// Recent detections: time, position, heading unwrapped to be continuous (NaN if none).
     history: VecDeque<(f64, Vector2<f64>, f64)>,
 }
@@ -123,6 +137,8 @@ impl RobotTrack {
             ),
             has_theta: m.theta_rad.is_some(),
             last_seen: m.t,
+            first_seen: m.t,
+            detections: 1,
             history: VecDeque::from([(m.t, m.pos, m.theta_rad.unwrap_or(f64::NAN))]),
         }
     }
@@ -132,9 +148,47 @@ impl RobotTrack {
         self.pos
     }
 
-    /// Whether the track has gone without detections for longer than the timeout at `t`.
+    /// The last velocity estimate (m/s).
+    pub fn vel(&self) -> Vector2<f64> {
+        self.vel
+    }
+
+    /// Whether the track has gone without detections for longer than the timeout at `t`
+    /// ([`UNCONFIRMED_TIMEOUT_S`] while it is not confirmed).
     pub fn timed_out(&self, t: f64, config: &RobotFilterConfig) -> bool {
-        t - self.last_seen > config.timeout_s
+        let timeout = if self.confirmed() {
+            config.timeout_s
+        } else {
+            UNCONFIRMED_TIMEOUT_S
+        };
+        t - self.last_seen > timeout
+    }
+
+    /// Whether the track has [`CONFIRM_DETECTIONS`] detections: only then is it reported.
+    pub fn confirmed(&self) -> bool {
+        self.detections >= CONFIRM_DETECTIONS
+    }
+
+    /// Time of the last detection.
+    pub fn last_seen(&self) -> f64 {
+        self.last_seen
+    }
+
+    /// Time of the first detection.
+    pub fn first_seen(&self) -> f64 {
+        self.first_seen
+    }
+
+    /// The predicted position at `t` (at most [`MAX_PREDICTION_S`] past the last detection).
+    pub fn predicted(&self, t: f64) -> Vector2<f64> {
+        self.pos + self.vel * (t - self.t).clamp(0.0, MAX_PREDICTION_S)
+    }
+
+    /// Whether a detection belongs to this track: within
+    /// [`RobotFilterConfig::reset_distance_m`] of the prediction, before the timeout.
+    pub fn accepts(&self, m: &RobotMeasurement, config: &RobotFilterConfig) -> bool {
+        !self.timed_out(m.t, config)
+            && (m.pos - self.predicted(m.t)).norm() <= config.reset_distance_m
     }
 
     /// Takes one detection (non-decreasing time). Returns `false` when it restarted the track.
@@ -145,7 +199,7 @@ impl RobotTrack {
             return false;
         }
         let dt = dt.max(0.0);
-        let predicted = self.pos + self.vel * dt;
+        let predicted = self.predicted(m.t);
         if (m.pos - predicted).norm() > config.reset_distance_m {
             *self = RobotTrack::new(m, config);
             return false;
@@ -179,6 +233,7 @@ impl RobotTrack {
         self.theta_cov = theta_cov;
         self.t = m.t;
         self.last_seen = m.t;
+        self.detections = self.detections.saturating_add(1);
         let unwrapped = match (m.theta_rad, self.history.back()) {
             (Some(theta), Some(&(_, _, last))) if last.is_finite() => {
                 last + wrap_angle(theta - last)
@@ -241,7 +296,7 @@ impl RobotTrack {
     /// The robot's state at world time `t`: the local fit, or else the Kalman state
     /// extrapolated to `t`.
     pub fn state_at(&self, key: RobotKey, t: f64, config: &RobotFilterConfig) -> RobotState {
-        let dt = t - self.t;
+        let dt = (t - self.t).min(MAX_PREDICTION_S);
         let mut state = RobotState {
             key,
             pos: self.pos + self.vel * dt,
@@ -333,5 +388,33 @@ mod tests {
         assert!(!track.update(&m(0.033, 2.0), &config));
         assert_eq!(track.pos(), Vector2::new(2.0, 0.0));
         assert!(!track.update(&m(5.0, 2.0), &config), "timed out");
+    }
+
+    #[test]
+    fn tracks_are_confirmed_by_three_detections_and_hidden_ones_are_held() {
+        let config = RobotFilterConfig::default();
+        let m = |t: f64, x: f64| RobotMeasurement {
+            t,
+            pos: Vector2::new(x, 0.0),
+            theta_rad: Some(0.0),
+        };
+        let mut track = RobotTrack::new(&m(0.0, 0.0), &config);
+        assert!(!track.confirmed());
+        assert!(track.timed_out(0.06, &config), "a one-frame ghost expires");
+        for i in 1..30 {
+            let t = f64::from(i) / 60.0;
+            assert!(track.accepts(&m(t, 2.0 * t), &config));
+            track.update(&m(t, 2.0 * t), &config);
+        }
+        assert!(track.confirmed());
+        // Hidden from 0.483 s for almost a second: kept, held 0.1 s past the last detection.
+        let last = 29.0 / 60.0;
+        assert!(!track.timed_out(last + 0.95, &config));
+        assert!(track.timed_out(last + 1.05, &config));
+        let held = track.state_at(KEY, last + 0.9, &config);
+        assert!(!held.visible);
+        assert!((held.pos.x - (2.0 * last + 0.2)).abs() < 0.02, "{held:?}");
+        // A detection 0.6 m off the prediction is not this robot's.
+        assert!(!track.accepts(&m(last + 0.02, 2.0 * last + 0.6), &config));
     }
 }

@@ -1,0 +1,404 @@
+//! Tests of the ball filter: kicks, occlusions, false balls, the game-ball rule and chips.
+
+use super::*;
+
+/// A deterministic pseudo-random N(0, σ) sequence (Box–Muller on a xorshift).
+struct Noise(u64);
+impl Noise {
+    fn uniform(&mut self) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn normal(&mut self, sigma: f64) -> f64 {
+        let u1 = self.uniform().max(1e-12);
+        let u2 = self.uniform();
+        sigma * (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+    }
+}
+
+/// True ball on the two-phase model, kicked at `t_kick` from the origin along +x.
+fn truth(t: f64, t_kick: f64, v0: f64) -> (Vector2<f64>, Vector2<f64>) {
+    let track = Track {
+        t: 0.0,
+        pos: Vector2::zeros(),
+        vel: Vector2::new(v0, 0.0),
+        cov: AxisCov::diagonal(0.0, 0.0),
+        v0,
+        restart_t: 0.0,
+        near_robot: false,
+        last_seen: 0.0,
+    };
+    if t < t_kick {
+        return (Vector2::zeros(), Vector2::zeros());
+    }
+    track.propagate(t - t_kick, &BallModel::default())
+}
+
+fn run(
+    filter: &mut BallFilter,
+    noise: &mut Noise,
+    times: impl Iterator<Item = f64>,
+    kick: (f64, f64),
+    skip: impl Fn(f64) -> bool,
+) -> Vec<(f64, BallState, Vector2<f64>, Vector2<f64>)> {
+    let mut out = Vec::new();
+    for t in times {
+        let (pos, vel) = truth(t, kick.0, kick.1);
+        if !skip(t) {
+            let z = pos + Vector2::new(noise.normal(0.002), noise.normal(0.002));
+            filter.update(BallMeasurement {
+                t,
+                pos: z,
+                near_robot: false,
+                camera: None,
+            });
+        }
+        if let Some(state) = filter.state_at(t) {
+            out.push((t, state, pos, vel));
+        }
+    }
+    out
+}
+
+fn frames(n: usize) -> impl Iterator<Item = f64> {
+    (0..n).map(|i| i as f64 / 60.0)
+}
+
+#[test]
+fn rolling_ball_is_tracked_closely() {
+    let mut filter = BallFilter::new(BallFilterConfig::default());
+    let mut noise = Noise(7);
+    let out = run(&mut filter, &mut noise, frames(240), (0.0, 4.0), |_| false);
+    let late: Vec<_> = out.iter().filter(|o| o.0 > 0.3).collect();
+    let pos_rmse = (late
+        .iter()
+        .map(|o| (o.1.pos - o.2).norm_squared())
+        .sum::<f64>()
+        / late.len() as f64)
+        .sqrt();
+    let vel_rmse = (late
+        .iter()
+        .map(|o| (o.1.vel - o.3).norm_squared())
+        .sum::<f64>()
+        / late.len() as f64)
+        .sqrt();
+    assert!(pos_rmse < 0.003, "position RMSE {pos_rmse}");
+    assert!(vel_rmse < 0.08, "velocity RMSE {vel_rmse}");
+}
+
+#[test]
+fn kick_is_followed_within_100_ms() {
+    let mut filter = BallFilter::new(BallFilterConfig::default());
+    let mut noise = Noise(11);
+    let out = run(&mut filter, &mut noise, frames(120), (1.0, 5.0), |_| false);
+    assert_eq!(filter.stats().restarts, 2, "start and kick");
+    for o in out.iter().filter(|o| o.0 >= 1.1) {
+        assert!(
+            (o.1.vel - o.3).norm() < 0.2,
+            "at {}: {:?} vs {:?}",
+            o.0,
+            o.1.vel,
+            o.3
+        );
+    }
+}
+
+#[test]
+fn kick_seen_by_two_cameras_at_once_is_followed() {
+    // In a camera overlap the ball comes twice, 0.4 ms apart: pairs must join one
+    // candidate instead of each pair giving a wild velocity.
+    let mut filter = BallFilter::new(BallFilterConfig::default());
+    let mut noise = Noise(13);
+    let mut last = None;
+    for t in frames(60).flat_map(|t| [t, t + 0.0004]) {
+        let (pos, vel) = truth(t, 0.5, 3.0);
+        filter.update(BallMeasurement {
+            t,
+            pos: pos + Vector2::new(noise.normal(0.002), noise.normal(0.002)),
+            near_robot: false,
+            camera: None,
+        });
+        last = filter.state_at(t).map(|s| (s, vel));
+    }
+    let (state, vel) = last.unwrap();
+    assert!(state.visible);
+    assert!((state.vel - vel).norm() < 0.1, "{:?} vs {vel:?}", state.vel);
+}
+
+#[test]
+fn occlusion_is_bridged_and_marked_invisible() {
+    let mut filter = BallFilter::new(BallFilterConfig::default());
+    let mut noise = Noise(3);
+    let hidden = |t: f64| (1.0..1.3).contains(&t);
+    let out = run(&mut filter, &mut noise, frames(120), (0.2, 3.0), hidden);
+    for o in out.iter().filter(|o| o.0 < 1.0) {
+        eprintln!(
+            "T {:.3} {:.4} {:.4} {:?}",
+            o.0,
+            o.1.vel.x - o.3.x,
+            o.1.vel.y - o.3.y,
+            o.1.visible
+        );
+    }
+    let during: Vec<_> = out.iter().filter(|o| (1.1..1.3).contains(&o.0)).collect();
+    assert!(!during.is_empty());
+    for o in &during {
+        assert!(!o.1.visible);
+        assert!((o.1.pos - o.2).norm() < 0.02, "at {}", o.0);
+    }
+    assert!(out.iter().filter(|o| o.0 > 1.4).all(|o| o.1.visible));
+}
+
+#[test]
+fn false_ball_is_rejected() {
+    let mut filter = BallFilter::new(BallFilterConfig::default());
+    let mut noise = Noise(5);
+    for (i, t) in frames(60).enumerate() {
+        filter.update(BallMeasurement {
+            t,
+            pos: Vector2::new(noise.normal(0.002), noise.normal(0.002)),
+            near_robot: false,
+            camera: None,
+        });
+        if i == 30 {
+            filter.update(BallMeasurement {
+                t,
+                pos: Vector2::new(1.5, -0.7),
+                near_robot: false,
+                camera: None,
+            });
+        }
+        let state = filter.state_at(t);
+        if i > 2 {
+            assert!(state.is_some_and(|s| s.pos.norm() < 0.01), "frame {i}");
+        }
+    }
+    assert_eq!(filter.stats().restarts, 1);
+    assert_eq!(
+        filter.stats().outliers,
+        3,
+        "the first two detections and the false ball"
+    );
+}
+
+fn division_a() -> FieldBounds {
+    FieldBounds {
+        half_length_m: 6.0,
+        half_width_m: 4.5,
+        ball_radius_m: 0.0215,
+    }
+}
+
+#[test]
+fn a_ball_resting_outside_never_becomes_the_game_ball() {
+    // The game ball rolls at 2 m/s inside the field and is hidden for 0.2 s (behind a
+    // robot); a spare ball rests 0.23 m beyond the touch line and is seen every frame.
+    let mut filter = BallFilter::new(BallFilterConfig::default());
+    filter.set_field(division_a());
+    let mut noise = Noise(17);
+    let spare = Vector2::new(5.43, -4.73);
+    for t in frames(180) {
+        let (pos, _) = truth(t, 0.0, 2.0);
+        if !(1.0..1.2).contains(&t) {
+            filter.update(BallMeasurement {
+                t,
+                pos: pos + Vector2::new(noise.normal(0.002), noise.normal(0.002)),
+                near_robot: false,
+                camera: None,
+            });
+        }
+        filter.update(BallMeasurement {
+            t: t + 0.004,
+            pos: spare + Vector2::new(noise.normal(0.002), noise.normal(0.002)),
+            near_robot: false,
+            camera: None,
+        });
+        if t > 0.1 {
+            let state = filter.state_at(t + 0.004).unwrap();
+            assert!((state.pos - pos).norm() < 0.05, "at {t}: {:?}", state.pos);
+        }
+    }
+    assert!(filter.stats().rejected_outside > 0);
+}
+
+#[test]
+fn the_filter_returns_to_the_real_ball_at_once() {
+    // No game ball for 1 s (picked up): the spare ball outside is all there is. Then the
+    // real ball is put down inside the field: the second detection takes it back.
+    let mut filter = BallFilter::new(BallFilterConfig::default());
+    filter.set_field(division_a());
+    let spare = Vector2::new(-4.43, -4.62);
+    let real = Vector2::new(0.0, 0.0);
+    let mut first_real = None;
+    for (i, t) in frames(120).enumerate() {
+        filter.update(BallMeasurement {
+            t,
+            pos: spare,
+            near_robot: false,
+            camera: None,
+        });
+        if i >= 60 {
+            first_real.get_or_insert(t);
+            filter.update(BallMeasurement {
+                t: t + 0.004,
+                pos: real,
+                near_robot: false,
+                camera: None,
+            });
+        }
+        if i < 2 {
+            continue;
+        }
+        let state = filter.state_at(t + 0.004).unwrap();
+        match first_real {
+            None => assert!((state.pos - spare).norm() < 0.01),
+            Some(t0) if t >= t0 + 0.02 => {
+                assert!(state.pos.norm() < 0.01, "at {t}: {:?}", state.pos);
+            }
+            Some(_) => {}
+        }
+    }
+}
+
+#[test]
+fn the_real_ball_leaving_the_field_is_followed() {
+    let mut filter = BallFilter::new(BallFilterConfig::default());
+    filter.set_field(division_a());
+    // Rolling out over the goal line at x = 6 m from 0.5 m inside it, at 2 m/s.
+    let mut outside = 0;
+    for t in frames(90) {
+        let pos = Vector2::new(5.5, 0.0) + truth(t, 0.0, 2.0).0;
+        outside += usize::from(division_a().outside(pos));
+        filter.update(BallMeasurement {
+            t,
+            pos,
+            near_robot: false,
+            camera: None,
+        });
+        if t < 0.02 {
+            continue;
+        }
+        let state = filter.state_at(t).unwrap();
+        assert!((state.pos - pos).norm() < 0.02, "at {t}");
+    }
+    assert!(outside > 30, "{outside} frames outside");
+}
+
+#[test]
+fn lost_after_max_coast() {
+    let mut filter = BallFilter::new(BallFilterConfig::default());
+    for t in frames(10) {
+        filter.update(BallMeasurement {
+            t,
+            pos: Vector2::zeros(),
+            near_robot: false,
+            camera: None,
+        });
+    }
+    assert!(filter.state_at(0.5).is_some());
+    assert!(filter.state_at(1.0).is_none());
+}
+
+/// A ball resting at the origin, chipped at `t_kick` along +x (3 m/s) and up (2.5 m/s): the
+/// truth (ground point, height) from the fixed-loss model.
+fn chip_truth(t: f64, t_kick: f64) -> (Vector2<f64>, f64) {
+    use super::super::chip::{FlightState, Hop};
+    if t < t_kick {
+        return (Vector2::zeros(), 0.0);
+    }
+    let mut tracker = ChipTracker::default();
+    let hop = Hop {
+        t_ref: t_kick,
+        p_ref: Vector2::zeros(),
+        vel: Vector2::new(3.0, 0.0),
+        z_ref: 0.0,
+        vz: 2.5,
+        index: 0,
+    };
+    tracker.set_hop_for_test(hop);
+    match tracker.state_at(t, &ChipModel::default()) {
+        Some(FlightState::Flying { pos, height_m, .. }) => (pos, height_m),
+        Some(FlightState::Rolling { t: t0, pos, vel }) => (pos + vel * (t - t0), 0.0),
+        None => unreachable!(),
+    }
+}
+
+#[test]
+fn a_chip_seen_by_two_cameras_is_flown_in_3d_without_extra_restarts() {
+    let cameras = [
+        Vector3::new(-1.575, -2.4, 6.0),
+        Vector3::new(1.575, -2.4, 6.0),
+    ];
+    let mut filter = BallFilter::new(BallFilterConfig::default());
+    let mut noise = Noise(23);
+    let mut worst_in_flight = 0.0f64;
+    let mut highest = 0.0f64;
+    let mut restarts_when_found = None;
+    for t in frames(150) {
+        for (k, camera) in cameras.iter().enumerate() {
+            let t_cam = t + k as f64 * 0.006;
+            let (ground, z) = chip_truth(t_cam, 0.5);
+            let c = camera.xy();
+            let seen = c + (ground - c) * (camera.z / (camera.z - z));
+            filter.update(BallMeasurement {
+                t: t_cam,
+                pos: seen + Vector2::new(noise.normal(0.002), noise.normal(0.002)),
+                near_robot: false,
+                camera: Some(*camera),
+            });
+        }
+        let t_state = t + 0.006;
+        if filter.stats().chips == 1 {
+            restarts_when_found.get_or_insert(filter.stats().restarts);
+        }
+        let Some(state) = filter.state_at(t_state) else {
+            assert!(t < 0.05, "no ball at {t}");
+            continue;
+        };
+        let (ground, z) = chip_truth(t_state, 0.5);
+        highest = highest.max(state.height_m.unwrap());
+        // From 0.15 s after the kick the flight is known: ground point and height.
+        if (0.65..1.3).contains(&t_state) {
+            worst_in_flight = worst_in_flight.max((state.pos - ground).norm());
+            assert!(
+                (state.height_m.unwrap() - z).abs() < 0.05,
+                "at {t_state}: {:?} vs {z}",
+                state.height_m
+            );
+        }
+    }
+    let stats = filter.stats();
+    assert_eq!(stats.chips, 1);
+    assert!(highest > 0.15, "apex {highest}");
+    assert!(worst_in_flight < 0.03, "{worst_in_flight}");
+    // Once the chip is found, no restart through its flight, bounces and roll.
+    assert_eq!(Some(stats.restarts), restarts_when_found, "{stats:?}");
+}
+
+#[test]
+fn a_flat_kick_stays_on_the_ground() {
+    let cameras = [
+        Vector3::new(-1.575, -2.4, 6.0),
+        Vector3::new(1.575, -2.4, 6.0),
+    ];
+    let mut filter = BallFilter::new(BallFilterConfig::default());
+    let mut noise = Noise(29);
+    for t in frames(90) {
+        for (k, camera) in cameras.iter().enumerate() {
+            let t_cam = t + k as f64 * 0.006;
+            let (pos, _) = truth(t_cam, 0.5, 5.0);
+            filter.update(BallMeasurement {
+                t: t_cam,
+                pos: pos + Vector2::new(noise.normal(0.002), noise.normal(0.002)),
+                near_robot: false,
+                camera: Some(*camera),
+            });
+        }
+        if t > 0.05 {
+            assert_eq!(filter.state_at(t + 0.006).unwrap().height_m, Some(0.0));
+        }
+    }
+    assert_eq!(filter.stats().chips, 0);
+}

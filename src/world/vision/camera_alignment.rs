@@ -1,0 +1,309 @@
+//! Camera seams: each camera's calibration is a little off (real fields: 1–2 cm, up to
+//! 4–5 cm; ssl-rules PR #4, detection-practice.md §4), so an object in the overlap of two
+//! cameras is reported twice, a few centimetres apart, and jumps when it crosses the seam.
+//!
+//! Every robot seen by two cameras within [`PAIR_WINDOW_S`] gives one observation of how the
+//! two cameras disagree (the earlier detection moved to the later time with the robot's
+//! velocity). Each camera c gets a small rigid correction — a shift d_c and a rotation θ_c
+//! about the camera's own position o_c (from the calibration): p ↦ p + d_c + θ_c·J(p − o_c),
+//! J the quarter turn — and the corrections are the least-squares solution making all
+//! observations agree. What the overlaps cannot tell (all cameras shifted or turned
+//! together) is pinned by a weak prior towards zero, so the corrections have zero mean: the
+//! field is where the cameras agree on average. The solve (3 unknowns per camera) runs once
+//! per [`SOLVE_EVERY_S`] of capture time from sums accumulated over the whole game, so
+//! memory stays constant.
+
+use std::collections::BTreeMap;
+
+use nalgebra::{DMatrix, DVector, Vector2, Vector3};
+
+/// Two detections of one robot by two cameras form a pair when they are at most this far
+/// apart in time (s): one camera frame at 60 Hz.
+pub const PAIR_WINDOW_S: f64 = 0.017;
+/// Pairs whose detections disagree by more than this (m) are not the same robot (or one of
+/// them is a misread): 0.1 m, twice the worst real calibration disagreement.
+pub const PAIR_GATE_M: f64 = 0.1;
+/// Corrections are solved again after this much capture time (s).
+pub const SOLVE_EVERY_S: f64 = 1.0;
+/// Pairs needed before the first solve: enough to average the detection noise (4 mm per
+/// pair) below 1 mm for every seam.
+pub const MIN_PAIRS: u64 = 200;
+/// Prior standard deviation of one camera's shift (m) and rotation (rad): weak against the
+/// data (a few centimetres and about a degree), it only fixes what no overlap observes.
+pub const PRIOR_SHIFT_M: f64 = 0.05;
+/// See [`PRIOR_SHIFT_M`].
+pub const PRIOR_ROTATION_RAD: f64 = 0.02;
+/// One observation's standard deviation (m): two robot detections of σ = 3 mm each.
+pub const PAIR_SIGMA_M: f64 = 0.0042;
+
+/// One camera's correction.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Correction {
+    pub shift: Vector2<f64>,
+    pub rotation_rad: f64,
+    /// The camera position on the field (m), the centre of the rotation.
+    pub centre: Vector2<f64>,
+}
+
+impl Correction {
+    /// A position seen by this camera, corrected.
+    pub fn apply(&self, pos: Vector2<f64>) -> Vector2<f64> {
+        let r = pos - self.centre;
+        pos + self.shift + Vector2::new(-r.y, r.x) * self.rotation_rad
+    }
+}
+
+/// The last detection of one robot.
+#[derive(Clone, Copy, Debug)]
+struct Seen {
+    camera: u32,
+    t: f64,
+    pos: Vector2<f64>,
+}
+
+/// Estimates and applies the camera corrections.
+#[derive(Debug, Default)]
+pub struct CameraAlignment {
+    /// Camera centres (m) by id; only cameras with a known position are corrected.
+    centres: BTreeMap<u32, Vector2<f64>>,
+    /// Normal equations over (shift x, shift y, rotation) per camera, in `centres` order.
+    normal: Option<(DMatrix<f64>, DVector<f64>)>,
+    last_seen: BTreeMap<(u8, u32), Seen>,
+    pairs: u64,
+    last_solve_t: Option<f64>,
+    corrections: BTreeMap<u32, Correction>,
+}
+
+impl CameraAlignment {
+    /// Uses these camera positions (from the geometry calibration). A new camera set starts
+    /// the estimate afresh.
+    pub fn set_cameras(&mut self, cameras: &BTreeMap<u32, Vector3<f64>>) {
+        let centres: BTreeMap<u32, Vector2<f64>> =
+            cameras.iter().map(|(id, p)| (*id, p.xy())).collect();
+        if centres != self.centres {
+            *self = CameraAlignment {
+                centres,
+                ..CameraAlignment::default()
+            };
+        }
+    }
+
+    /// Pairs observed so far.
+    pub fn pairs(&self) -> u64 {
+        self.pairs
+    }
+
+    /// The current corrections by camera id.
+    pub fn corrections(&self) -> &BTreeMap<u32, Correction> {
+        &self.corrections
+    }
+
+    /// A detection of `camera` corrected (unchanged until corrections are solved).
+    pub fn correct(&self, camera: u32, pos: Vector2<f64>) -> Vector2<f64> {
+        self.corrections.get(&camera).map_or(pos, |c| c.apply(pos))
+    }
+
+    /// The heading correction (rad) of `camera`.
+    pub fn rotation(&self, camera: u32) -> f64 {
+        self.corrections
+            .get(&camera)
+            .map_or(0.0, |c| c.rotation_rad)
+    }
+
+    /// Takes one raw robot detection (`robot` = team and id packed) with the robot's current
+    /// velocity estimate; detections must come in capture order.
+    pub fn observe(
+        &mut self,
+        robot: (u8, u32),
+        camera: u32,
+        t: f64,
+        pos: Vector2<f64>,
+        vel: Vector2<f64>,
+    ) {
+        let Some(index) = self.centres.keys().position(|id| *id == camera) else {
+            return;
+        };
+        if let Some(prev) = self.last_seen.get(&robot).copied()
+            && prev.camera != camera
+            && t - prev.t <= PAIR_WINDOW_S
+            && let Some(prev_index) = self.centres.keys().position(|id| *id == prev.camera)
+        {
+            let q = prev.pos + vel * (t - prev.t);
+            if (pos - q).norm() <= PAIR_GATE_M {
+                self.add_pair(index, pos, prev_index, q);
+            }
+        }
+        self.last_seen.insert(robot, Seen { camera, t, pos });
+        let due = self
+            .last_solve_t
+            .is_none_or(|last| t - last >= SOLVE_EVERY_S);
+        if due && self.pairs >= MIN_PAIRS {
+            self.solve();
+            self.last_solve_t = Some(t);
+        }
+    }
+
+    fn centre(&self, index: usize) -> Vector2<f64> {
+        self.centres
+            .values()
+            .nth(index)
+            .copied()
+            .unwrap_or_default()
+    }
+
+    /// Camera `a` saw `p`, camera `b` saw `q`, of the same point: f_a(p) = f_b(q).
+    fn add_pair(&mut self, a: usize, p: Vector2<f64>, b: usize, q: Vector2<f64>) {
+        let n = 3 * self.centres.len();
+        let (oa, ob) = (self.centre(a), self.centre(b));
+        let (normal, rhs) = self
+            .normal
+            .get_or_insert_with(|| (DMatrix::zeros(n, n), DVector::zeros(n)));
+        let (ra, rb) = (p - oa, q - ob);
+        // Row x: dxa − dxb − θa·ra.y + θb·rb.y = −(p.x − q.x); row y likewise.
+        let rows = [
+            (
+                [3 * a, 3 * b, 3 * a + 2, 3 * b + 2],
+                [1.0, -1.0, -ra.y, rb.y],
+                q.x - p.x,
+            ),
+            (
+                [3 * a + 1, 3 * b + 1, 3 * a + 2, 3 * b + 2],
+                [1.0, -1.0, ra.x, -rb.x],
+                q.y - p.y,
+            ),
+        ];
+        for (cols, coeffs, y) in rows {
+            for (i, ci) in cols.iter().zip(coeffs) {
+                for (j, cj) in cols.iter().zip(coeffs) {
+                    normal[(*i, *j)] += ci * cj;
+                }
+                rhs[*i] += ci * y;
+            }
+        }
+        self.pairs += 1;
+    }
+
+    fn solve(&mut self) {
+        let Some((normal, rhs)) = &self.normal else {
+            return;
+        };
+        let mut system = normal.clone();
+        let shift_prior = (PAIR_SIGMA_M / PRIOR_SHIFT_M).powi(2);
+        let rotation_prior = (PAIR_SIGMA_M / PRIOR_ROTATION_RAD).powi(2);
+        for k in 0..self.centres.len() {
+            system[(3 * k, 3 * k)] += shift_prior;
+            system[(3 * k + 1, 3 * k + 1)] += shift_prior;
+            system[(3 * k + 2, 3 * k + 2)] += rotation_prior;
+        }
+        let Some(cholesky) = system.cholesky() else {
+            return;
+        };
+        let x = cholesky.solve(rhs);
+        self.corrections = self
+            .centres
+            .iter()
+            .enumerate()
+            .map(|(k, (id, centre))| {
+                (
+                    *id,
+                    Correction {
+                        shift: Vector2::new(x[3 * k], x[3 * k + 1]),
+                        rotation_rad: x[3 * k + 2],
+                        centre: *centre,
+                    },
+                )
+            })
+            .collect();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Four cameras in a 2 × 2 grid over a 9 × 6 m field, 300 mm overlaps.
+    fn cameras() -> BTreeMap<u32, Vector3<f64>> {
+        [(-2.25, -1.5), (2.25, -1.5), (-2.25, 1.5), (2.25, 1.5)]
+            .iter()
+            .enumerate()
+            .map(|(i, (x, y))| (i as u32, Vector3::new(*x, *y, 4.0)))
+            .collect()
+    }
+
+    /// Each camera's (unknown) error, with zero mean as the estimate assumes.
+    fn errors() -> [Correction; 4] {
+        let e = |x, y, r, c: (f64, f64)| Correction {
+            shift: Vector2::new(x, y),
+            rotation_rad: r,
+            centre: Vector2::new(c.0, c.1),
+        };
+        [
+            e(0.012, -0.008, 0.004, (-2.25, -1.5)),
+            e(-0.010, 0.006, -0.003, (2.25, -1.5)),
+            e(0.004, 0.010, -0.005, (-2.25, 1.5)),
+            e(-0.006, -0.008, 0.004, (2.25, 1.5)),
+        ]
+    }
+
+    #[test]
+    fn seams_are_closed_and_positions_corrected() {
+        let mut alignment = CameraAlignment::default();
+        alignment.set_cameras(&cameras());
+        let errors = errors();
+        // Robots drive along both seams; cameras see them 8 ms apart.
+        let mut step = 0u32;
+        let mut worst_raw = 0.0f64;
+        for i in 0..3000 {
+            let t = f64::from(i) / 60.0;
+            let s = (f64::from(i) * 0.013).sin();
+            let along_x = Vector2::new(4.0 * s, 0.1 * (f64::from(i) * 0.07).cos());
+            let along_y = Vector2::new(0.1 * (f64::from(i) * 0.05).sin(), 2.8 * s);
+            for (robot, truth, pair) in [(1u32, along_x, (0, 2)), (2, along_y, (0, 1))] {
+                let (a, b) = if truth.x > 0.0 && robot == 1 {
+                    (1, 3)
+                } else if truth.y > 0.0 && robot == 2 {
+                    (2, 3)
+                } else {
+                    pair
+                };
+                // The true error is the inverse of the correction: seen = truth − error.
+                let seen = |c: usize| truth - (errors[c].apply(truth) - truth);
+                worst_raw = worst_raw.max((seen(a) - seen(b)).norm());
+                alignment.observe((0, robot), a as u32, t, seen(a), Vector2::zeros());
+                alignment.observe((0, robot), b as u32, t + 0.008, seen(b), Vector2::zeros());
+                step += 1;
+            }
+        }
+        assert!(step > 0 && alignment.pairs() > 5000);
+        assert!(worst_raw > 0.02, "the cameras disagree by {worst_raw}");
+        for (id, error) in errors.iter().enumerate() {
+            let c = alignment.corrections()[&(id as u32)];
+            assert!((c.shift - error.shift).norm() < 0.001, "camera {id}: {c:?}");
+            assert!(
+                (c.rotation_rad - error.rotation_rad).abs() < 0.0005,
+                "camera {id}: {c:?}"
+            );
+        }
+        // A point in the overlap of all four: every corrected view agrees within 1 mm.
+        let truth = Vector2::new(0.05, -0.05);
+        let views: Vec<_> = (0..4)
+            .map(|c| alignment.correct(c as u32, truth - (errors[c].apply(truth) - truth)))
+            .collect();
+        for v in &views {
+            assert!((v - truth).norm() < 0.001, "{v:?}");
+        }
+    }
+
+    #[test]
+    fn nothing_changes_without_overlap_data() {
+        let mut alignment = CameraAlignment::default();
+        alignment.set_cameras(&cameras());
+        for i in 0..100 {
+            let t = f64::from(i) / 60.0;
+            alignment.observe((0, 1), 0, t, Vector2::new(-2.0, -1.0), Vector2::zeros());
+        }
+        assert_eq!(alignment.pairs(), 0);
+        let p = Vector2::new(-2.0, -1.0);
+        assert_eq!(alignment.correct(0, p), p);
+    }
+}

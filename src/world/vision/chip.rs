@@ -1,0 +1,476 @@
+//! Chip kicks on the vision path: the ball's flight in 3D from ground-projected detections.
+//!
+//! A camera reports where the ray from its position through the ball meets the ground, so a
+//! ball at height z above ground point P is seen at q = C + (P − C)·C_z / (C_z − z) (C the
+//! camera position from the geometry calibration): displaced away from the camera, by a
+//! different amount for each camera. For a ballistic flight P(τ) = p₀ + v·τ,
+//! z(τ) = z₀ + v_z·τ − g·τ²/2, the projection equation multiplied out,
+//! P + (q − C)·z / C_z = q, is *linear* in (p₀, v, z₀, v_z): one least-squares solve of six
+//! unknowns over the detections since the kick gives the flight (the approach of the open SSL
+//! trackers, e.g. TIGERs' chip-kick fitter and ER-Force's ball tracker, both fitting a
+//! parabola to projected detections with the camera positions).
+//!
+//! A kick is a chip when the fitted apex is above robot height, 0.15 m (the TIGERs pass
+//! detector's chip criterion, detection-practice.md §1.5). After each landing the ball
+//! bounces with the geometry's fixed-loss chip model ([`ChipModel`]) until a hop would rise
+//! less than [`MIN_HOP_APEX_M`]; then it rolls.
+
+use nalgebra::{Matrix6, Vector2, Vector3, Vector6};
+
+use crate::world::geometry::ChipModel;
+
+/// Gravity (m/s²).
+pub const GRAVITY_MPS2: f64 = 9.81;
+/// A kick whose fitted apex is higher than this (m) is a chip: the robot height limit of the
+/// rules (0.15 m), which is also TIGERs' chip criterion (detection-practice.md §1.5).
+pub const CHIP_APEX_M: f64 = 0.15;
+/// A bounce that would rise less than this (m) ends the flight: the ball rolls. At 1 cm the
+/// projection of the hop moves by less than 5 mm (camera 6 m up, ball 3 m off its axis),
+/// about two detection σ.
+pub const MIN_HOP_APEX_M: f64 = 0.01;
+/// After this many bounces the ball rolls whatever the model says (a damping of 1 would
+/// bounce for ever; with the default 0.5 a 0.5 m chip has rolled after 5).
+pub const MAX_HOPS: u32 = 16;
+/// A flight fit needs this many detections spanning [`MIN_FIT_SPAN_S`]: six unknowns, two
+/// equations per detection, and enough time for the curvature to show.
+pub const MIN_FIT_POINTS: usize = 6;
+/// See [`MIN_FIT_POINTS`] (s): three camera frames at 60 Hz.
+pub const MIN_FIT_SPAN_S: f64 = 0.05;
+
+/// One ball detection with the position of the camera that made it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Projected {
+    pub t: f64,
+    /// Where the camera saw the ball on the ground (m).
+    pub pos: Vector2<f64>,
+    /// The camera's position (m).
+    pub camera: Vector3<f64>,
+}
+
+/// One hop of a flying ball: at `t_ref` the ball is above `p_ref` at height `z_ref`, moving
+/// with `vel` horizontally and `vz` vertically.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Hop {
+    pub t_ref: f64,
+    pub p_ref: Vector2<f64>,
+    pub vel: Vector2<f64>,
+    pub z_ref: f64,
+    pub vz: f64,
+    /// 0 for the flight from the kick, 1 after the first landing, …
+    pub index: u32,
+}
+
+impl Hop {
+    /// The highest point of the hop (m).
+    pub fn apex_m(&self) -> f64 {
+        self.z_ref + self.vz.max(0.0).powi(2) / (2.0 * GRAVITY_MPS2)
+    }
+
+    /// The time of the next landing.
+    pub fn landing_t(&self) -> f64 {
+        let vz = self.vz;
+        let disc = (vz * vz + 2.0 * GRAVITY_MPS2 * self.z_ref.max(0.0)).sqrt();
+        self.t_ref + (vz + disc) / GRAVITY_MPS2
+    }
+
+    /// Ground position under the ball and height at `t` (within this hop).
+    pub fn at(&self, t: f64) -> (Vector2<f64>, f64) {
+        let tau = t - self.t_ref;
+        let z = self.z_ref + self.vz * tau - 0.5 * GRAVITY_MPS2 * tau * tau;
+        (self.p_ref + self.vel * tau, z.max(0.0))
+    }
+
+    /// Where a camera at `camera` sees the ball at `t`.
+    pub fn project(&self, t: f64, camera: &Vector3<f64>) -> Vector2<f64> {
+        let (p, z) = self.at(t);
+        let c = camera.xy();
+        let depth = (camera.z - z).max(camera.z * 0.05);
+        c + (p - c) * (camera.z / depth)
+    }
+
+    /// The hop after the next landing, or `None` when the ball then rolls (the bounce would
+    /// rise less than [`MIN_HOP_APEX_M`]).
+    pub fn bounce(&self, model: &ChipModel) -> Option<Hop> {
+        let t_land = self.landing_t();
+        let (p_land, _) = self.at(t_land);
+        let vz_land = (self.vz * self.vz + 2.0 * GRAVITY_MPS2 * self.z_ref.max(0.0)).sqrt();
+        let damping_xy = if self.index == 0 {
+            model.damping_xy_first_hop
+        } else {
+            model.damping_xy_other_hops
+        };
+        let next = Hop {
+            t_ref: t_land,
+            p_ref: p_land,
+            vel: self.vel * damping_xy,
+            z_ref: 0.0,
+            vz: vz_land * model.damping_z,
+            index: self.index + 1,
+        };
+        (next.apex_m() >= MIN_HOP_APEX_M).then_some(next)
+    }
+}
+
+/// A least-squares flight.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FlightFit {
+    pub hop: Hop,
+    /// RMS distance (m) between the detections and the flight's projections.
+    pub rms_m: f64,
+    /// Standard deviation (m/s) of the fitted vertical speed, from the normal equations
+    /// with the detection σ (or the RMS residual, when larger).
+    pub vz_sigma_mps: f64,
+}
+
+/// The least-squares flight through `points` (see the module documentation), referred to
+/// the time of the first point. `sigma_m` is one detection's σ. `None` with too few points
+/// or a degenerate system.
+pub fn fit_flight(points: &[Projected], index: u32, sigma_m: f64) -> Option<FlightFit> {
+    let first = points.first()?;
+    let last = points.last()?;
+    if points.len() < MIN_FIT_POINTS || last.t - first.t < MIN_FIT_SPAN_S {
+        return None;
+    }
+    let t_ref = first.t;
+    let mut normal = Matrix6::<f64>::zeros();
+    let mut rhs = Vector6::<f64>::zeros();
+    for p in points {
+        let tau = p.t - t_ref;
+        let d = (p.pos - p.camera.xy()) / p.camera.z;
+        // Unknowns (p0x, p0y, vx, vy, z0, vz); gravity moves to the right-hand side.
+        let gravity = 0.5 * GRAVITY_MPS2 * tau * tau;
+        for axis in 0..2 {
+            let mut row = Vector6::<f64>::zeros();
+            row[axis] = 1.0;
+            row[2 + axis] = tau;
+            row[4] = d[axis];
+            row[5] = d[axis] * tau;
+            let y = p.pos[axis] + d[axis] * gravity;
+            normal += row * row.transpose();
+            rhs += row * y;
+        }
+    }
+    let cholesky = normal.cholesky()?;
+    let x = cholesky.solve(&rhs);
+    let vz_variance = cholesky.inverse()[(5, 5)];
+    let hop = Hop {
+        t_ref,
+        p_ref: Vector2::new(x[0], x[1]),
+        vel: Vector2::new(x[2], x[3]),
+        z_ref: x[4],
+        vz: x[5],
+        index,
+    };
+    let sum: f64 = points
+        .iter()
+        .map(|p| (hop.project(p.t, &p.camera) - p.pos).norm_squared())
+        .sum();
+    // Per axis: the 2D RMS over √2.
+    let rms_m = (sum / points.len() as f64).sqrt();
+    let sigma = sigma_m.max(rms_m / std::f64::consts::SQRT_2);
+    Some(FlightFit {
+        hop,
+        rms_m,
+        vz_sigma_mps: sigma * vz_variance.max(0.0).sqrt(),
+    })
+}
+
+/// For this long (s) after a kick (a track restart) its detections are fitted for a flight.
+/// A chip above [`CHIP_APEX_M`] needs v_z ≥ 1.7 m/s and flies at least 0.35 s, so it shows
+/// well within this time; later restarts within it (the flat filter losing a flying ball)
+/// belong to the same kick.
+pub const FLIGHT_DETECT_S: f64 = 0.3;
+/// The most detections kept for one fit (0.3 s of two cameras at 60 Hz is 36).
+pub const MAX_FLIGHT_POINTS: usize = 64;
+/// A detection belongs to the flight when it lies this close (m) to the flight's projection
+/// for its camera: 15 σ of the detection noise plus 2–3 cm of disagreement between camera
+/// calibrations (the realistic 1–2 cm of ssl-rules PR #4, detection-practice.md §4).
+pub const FLIGHT_GATE_M: f64 = 0.05;
+/// A fitted flight counts only when its vertical speed is known this well (m/s): a ball right
+/// under a camera shows no height, and its fit is then left alone.
+pub const MAX_VZ_SIGMA_MPS: f64 = 0.3;
+
+/// Where a tracked flight stands at some time.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum FlightState {
+    /// In the air (or bouncing): ground position under the ball, horizontal velocity, height.
+    Flying {
+        pos: Vector2<f64>,
+        vel: Vector2<f64>,
+        height_m: f64,
+    },
+    /// The bounces ended at `t`: from then on the ball rolls from `pos` with `vel`.
+    Rolling {
+        t: f64,
+        pos: Vector2<f64>,
+        vel: Vector2<f64>,
+    },
+}
+
+/// Detects chips among the detections after each kick and follows their flight.
+#[derive(Clone, Debug, Default)]
+pub struct ChipTracker {
+    /// Time of the first detection of the current kick.
+    kick_t: Option<f64>,
+    /// Detections since the kick (while no flight is known) or of the current hop.
+    points: Vec<Projected>,
+    hop: Option<Hop>,
+    /// Flights found.
+    pub chips: u64,
+}
+
+impl ChipTracker {
+    /// The ball track restarted (a kick, a touch, a reappearance) from these detections: a
+    /// new kick, unless it lies within [`FLIGHT_DETECT_S`] of the last one and no flight is
+    /// known yet (the flat filter losing a flying ball restarts it).
+    pub fn restart(&mut self, t_first: f64, points: &[Projected], sigma_m: f64) {
+        let same_kick = self.hop.is_none()
+            && self
+                .kick_t
+                .is_some_and(|kick| t_first - kick <= FLIGHT_DETECT_S);
+        if !same_kick {
+            self.kick_t = Some(t_first);
+            self.points.clear();
+        }
+        self.hop = None;
+        for p in points {
+            self.push_point(*p);
+        }
+        self.try_chip(sigma_m);
+    }
+
+    /// Forgets the flight (the track was lost).
+    pub fn reset(&mut self) {
+        *self = ChipTracker {
+            chips: self.chips,
+            ..ChipTracker::default()
+        };
+    }
+
+    fn push_point(&mut self, p: Projected) {
+        if self.points.len() >= MAX_FLIGHT_POINTS {
+            self.points.remove(0);
+        }
+        self.points.push(p);
+    }
+
+    /// Whether a flight is being followed.
+    pub fn flying(&self) -> bool {
+        self.hop.is_some()
+    }
+
+    /// A detection the flat filter accepted. Returns `true` when it revealed a chip: the
+    /// track follows the flight from now on.
+    pub fn ground_point(&mut self, p: Projected, sigma_m: f64) -> bool {
+        let Some(kick_t) = self.kick_t else {
+            return false;
+        };
+        if self.hop.is_some() || p.t - kick_t > FLIGHT_DETECT_S {
+            return false;
+        }
+        self.push_point(p);
+        self.try_chip(sigma_m)
+    }
+
+    /// Fits the kick's detections; a chip starts the flight. Returns whether it did.
+    fn try_chip(&mut self, sigma_m: f64) -> bool {
+        let Some(fit) = fit_flight(&self.points, 0, sigma_m) else {
+            return false;
+        };
+        let chip = fit.hop.vz > 0.0
+            && fit.hop.apex_m() > CHIP_APEX_M
+            && fit.rms_m <= FLIGHT_GATE_M / 2.0
+            && fit.vz_sigma_mps <= MAX_VZ_SIGMA_MPS;
+        if chip {
+            self.hop = Some(fit.hop);
+            self.chips += 1;
+        }
+        chip
+    }
+
+    /// The hop in progress at `t` (bouncing on from the last fitted one), or the rolling
+    /// hand-over when the bounces ended before `t`.
+    pub fn state_at(&self, t: f64, model: &ChipModel) -> Option<FlightState> {
+        let mut hop = self.hop?;
+        loop {
+            if t <= hop.landing_t() && hop.index < MAX_HOPS {
+                let (pos, height_m) = hop.at(t);
+                return Some(FlightState::Flying {
+                    pos,
+                    vel: hop.vel,
+                    height_m,
+                });
+            }
+            match hop.bounce(model).filter(|next| next.index < MAX_HOPS) {
+                Some(next) => hop = next,
+                None => {
+                    let t_land = hop.landing_t();
+                    let (pos, _) = hop.at(t_land);
+                    let damping = if hop.index == 0 {
+                        model.damping_xy_first_hop
+                    } else {
+                        model.damping_xy_other_hops
+                    };
+                    return Some(FlightState::Rolling {
+                        t: t_land,
+                        pos,
+                        vel: hop.vel * damping,
+                    });
+                }
+            }
+        }
+    }
+
+    /// A detection while flying: taken (and the current hop refitted) when it lies within
+    /// [`FLIGHT_GATE_M`] of the flight's projection. Returns whether it was taken.
+    pub fn flight_point(&mut self, p: Projected, model: &ChipModel, sigma_m: f64) -> bool {
+        let Some(mut hop) = self.hop else {
+            return false;
+        };
+        // Move on to the hop the detection falls in; its own detections start afresh.
+        while p.t > hop.landing_t() {
+            let Some(next) = hop.bounce(model).filter(|next| next.index < MAX_HOPS) else {
+                return false;
+            };
+            hop = next;
+            self.points.clear();
+        }
+        self.hop = Some(hop);
+        if (hop.project(p.t, &p.camera) - p.pos).norm() > FLIGHT_GATE_M {
+            return false;
+        }
+        self.push_point(p);
+        if let Some(fit) = fit_flight(&self.points, hop.index, sigma_m)
+            && fit.rms_m <= FLIGHT_GATE_M / 2.0
+            && fit.vz_sigma_mps <= MAX_VZ_SIGMA_MPS
+        {
+            // Keep the hop's own reference (its first detection after the landing).
+            self.hop = Some(fit.hop);
+        }
+        true
+    }
+
+    /// Follows `hop` as if it had been found (for tests of the filters using this tracker).
+    #[cfg(test)]
+    pub fn set_hop_for_test(&mut self, hop: Hop) {
+        self.hop = Some(hop);
+    }
+
+    /// Ends the flight (the ball rolls, or a contact restarted the track).
+    pub fn land(&mut self) {
+        self.hop = None;
+        self.kick_t = None;
+        self.points.clear();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two cameras 6 m up, 3.15 m apart, as in a Division A grid.
+    fn cameras() -> [Vector3<f64>; 2] {
+        [
+            Vector3::new(-1.575, -2.4, 6.0),
+            Vector3::new(1.575, -2.4, 6.0),
+        ]
+    }
+
+    fn noise(i: usize) -> Vector2<f64> {
+        // A fixed ±2 mm pattern (deterministic).
+        let a = (i as f64 * 2.399).sin() * 0.002;
+        let b = (i as f64 * 1.713).cos() * 0.002;
+        Vector2::new(a, b)
+    }
+
+    fn observe(hop: &Hop, until: f64) -> Vec<Projected> {
+        let mut out = Vec::new();
+        let mut i = 0;
+        let mut t = hop.t_ref;
+        while t <= until {
+            for (k, camera) in cameras().iter().enumerate() {
+                let t_cam = t + k as f64 * 0.007;
+                out.push(Projected {
+                    t: t_cam,
+                    pos: hop.project(t_cam, camera) + noise(i),
+                    camera: *camera,
+                });
+                i += 1;
+            }
+            t += 1.0 / 60.0;
+        }
+        out
+    }
+
+    #[test]
+    fn a_chip_is_recovered_from_two_cameras() {
+        // 3 m/s along +x, 2 m/s up from the ground: apex 0.204 m, landing after 0.408 s.
+        let truth = Hop {
+            t_ref: 10.0,
+            p_ref: Vector2::new(-0.5, -2.0),
+            vel: Vector2::new(3.0, 0.0),
+            z_ref: 0.0,
+            vz: 2.0,
+            index: 0,
+        };
+        let points = observe(&truth, 10.12);
+        let fit = fit_flight(&points, 0, 0.002).unwrap();
+        let hop = fit.hop;
+        assert!(fit.rms_m < 0.004, "rms {}", fit.rms_m);
+        assert!(fit.vz_sigma_mps < MAX_VZ_SIGMA_MPS, "{fit:?}");
+        assert!((hop.vz - 2.0).abs() < 0.15, "{hop:?}");
+        assert!((hop.vel - truth.vel).norm() < 0.1, "{hop:?}");
+        assert!((hop.apex_m() - truth.apex_m()).abs() < 0.03);
+        assert!(hop.apex_m() > CHIP_APEX_M);
+        assert!((hop.landing_t() - truth.landing_t()).abs() < 0.03);
+    }
+
+    #[test]
+    fn a_flat_kick_is_not_a_chip() {
+        // On the ground, sliding at 3 m/s² from 5 m/s: the fitted apex stays far below 0.15 m
+        // although the model has no deceleration.
+        let start = Vector2::new(-1.0, -1.0);
+        let mut points = Vec::new();
+        for i in 0..8 {
+            for (k, camera) in cameras().iter().enumerate() {
+                let tau = i as f64 / 60.0 + k as f64 * 0.007;
+                let x = 5.0 * tau - 1.5 * tau * tau;
+                points.push(Projected {
+                    t: 20.0 + tau,
+                    pos: start + Vector2::new(x, 0.2 * x) + noise(2 * i + k),
+                    camera: *camera,
+                });
+            }
+        }
+        let hop = fit_flight(&points, 0, 0.002).unwrap().hop;
+        assert!(hop.apex_m() < 0.05, "{hop:?}");
+    }
+
+    #[test]
+    fn bounces_follow_the_fixed_loss_model_until_the_ball_rolls() {
+        let model = ChipModel::default();
+        let hop = Hop {
+            t_ref: 0.0,
+            p_ref: Vector2::zeros(),
+            vel: Vector2::new(2.0, 0.0),
+            z_ref: 0.0,
+            vz: 3.0,
+            index: 0,
+        };
+        let second = hop.bounce(&model).unwrap();
+        let t_land = 2.0 * 3.0 / GRAVITY_MPS2;
+        assert!((second.t_ref - t_land).abs() < 1e-9);
+        assert!((second.p_ref.x - 2.0 * t_land).abs() < 1e-9);
+        assert!((second.vel.x - 1.5).abs() < 1e-9, "xy damping 0.75");
+        assert!((second.vz - 1.5).abs() < 1e-9, "z damping 0.5");
+        let third = second.bounce(&model).unwrap();
+        assert!((third.vel.x - 1.425).abs() < 1e-9, "then 0.95");
+        // Hops: 0.459 m, 0.115 m, 0.029 m, then 0.007 m < 1 cm: rolling.
+        assert!((third.apex_m() - 0.75f64.powi(2) / (2.0 * GRAVITY_MPS2)).abs() < 1e-9);
+        assert!(third.bounce(&model).is_none());
+        // The projection of a ball on the ground is the ball itself.
+        let ground = Hop { vz: 0.0, ..hop };
+        let seen = ground.project(0.0, &cameras()[0]);
+        assert!(seen.norm() < 1e-12);
+    }
+}
