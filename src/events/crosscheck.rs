@@ -63,6 +63,8 @@ pub struct RefereeCrossCheck {
     referee_clock: ClockSync,
     /// Each tracker source's clock, by uuid.
     tracker_clocks: BTreeMap<String, ClockSync>,
+    /// (uuid, start time bits) of every tracker kick seen.
+    tracker_kick_keys: BTreeSet<(String, u64)>,
 }
 
 /// Seconds on a sender clock to ns on the receive clock, through `clock` (fed with this
@@ -140,10 +142,13 @@ impl RefereeCrossCheck {
         let Some(start) = kick.start_timestamp.filter(|t| t.is_finite()) else {
             return;
         };
-        let start_ns = to_receive_ns(clock, start);
-        if self.tracker_kicks.iter().any(|(t, _)| *t == start_ns) {
+        // One kick, many frames: the same start time on the sender's clock (the offset
+        // estimate may move between the frames).
+        let key = (packet.uuid().to_owned(), start.to_bits());
+        if !self.tracker_kick_keys.insert(key) {
             return;
         }
+        let start_ns = to_receive_ns(clock, start);
         let robot = kick.robot_id.as_ref().and_then(|r| {
             team(r.team)
                 .zip(r.id)

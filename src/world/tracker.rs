@@ -80,6 +80,8 @@ pub struct TrackerPath {
     active: Option<String>,
     /// The last output time asked for (frames of other sources before it are dropped).
     last_t: f64,
+    /// Whether a state was made yet (the preferred source then takes over silently).
+    served: bool,
     warnings: Vec<String>,
 }
 
@@ -123,6 +125,7 @@ impl TrackerPath {
             sources: BTreeMap::new(),
             active: None,
             last_t: f64::NEG_INFINITY,
+            served: false,
             warnings: Vec::new(),
         }
     }
@@ -199,36 +202,35 @@ impl TrackerPath {
         self.choose_on_frames(uuid, frames);
     }
 
-    /// Automatic choice by frame count: the first source, or one with a clear lead.
+    /// Automatic choice by frame count: the first source (the preferred one, if it comes
+    /// before any frame was made), or, without a preference, one with a clear lead.
     fn choose_on_frames(&mut self, uuid: &str, frames: u64) {
+        let is_preferred = self.preferred.as_deref().is_some_and(|p| {
+            self.sources
+                .get(uuid)
+                .is_some_and(|source| matches(p, &source.info))
+        });
+        if self.active.is_none() || (is_preferred && !self.served) {
+            self.active = Some(uuid.to_owned());
+            return;
+        }
         let active_frames = self
             .active
             .as_ref()
             .and_then(|a| self.sources.get(a))
             .map_or(0, |s| s.info.frames);
         let is_active = self.active.as_deref() == Some(uuid);
-        let preferred_active = match (&self.preferred, self.active()) {
-            (Some(preferred), Some(active)) => matches(preferred, active),
-            _ => false,
-        };
-        let is_preferred = self.preferred.as_deref().is_some_and(|p| {
-            self.sources
-                .get(uuid)
-                .is_some_and(|source| matches(p, &source.info))
-        });
-        let switch = if self.active.is_none() {
-            None
-        } else if is_preferred && !preferred_active {
-            Some("the preferred source is back")
-        } else if !is_active && !preferred_active && frames > active_frames + SWITCH_LEAD_FRAMES {
-            Some("it has more frames")
-        } else {
-            return;
-        };
-        let warning = match (switch, self.active(), self.sources.get(uuid)) {
-            (Some(reason), Some(from), Some(to)) => Some(format!(
+        if self.preferred.is_none() && !is_active && frames > active_frames + SWITCH_LEAD_FRAMES {
+            self.switch_to(uuid, None, "it has more frames");
+        }
+    }
+
+    /// Makes `uuid` the active source, with a warning naming the switch.
+    fn switch_to(&mut self, uuid: &str, t: Option<f64>, reason: &str) {
+        let warning = match (self.active(), self.sources.get(uuid)) {
+            (Some(from), Some(to)) => Some(format!(
                 "at {:.2} s: switching from tracker source {} to {} ({reason})",
-                to.newest_t.unwrap_or(f64::NAN),
+                t.or(to.newest_t).unwrap_or(f64::NAN),
                 describe(from),
                 describe(&to.info)
             )),
@@ -250,6 +252,18 @@ impl TrackerPath {
     /// preferred one or the live source with the most frames.
     fn live_source_at(&mut self, t: f64) -> Option<String> {
         let live = |s: &Source| s.usable && s.sample_at(t).is_some();
+        let preferred = self.preferred.as_deref().and_then(|p| {
+            self.sources
+                .values()
+                .find(|s| matches(p, &s.info) && live(s))
+                .map(|s| s.info.uuid.clone())
+        });
+        if let Some(preferred) = preferred {
+            if self.active.as_deref() != Some(preferred.as_str()) {
+                self.switch_to(&preferred, Some(t), "the preferred source is back");
+            }
+            return Some(preferred);
+        }
         if let Some(active) = self.active.as_ref().and_then(|a| self.sources.get(a))
             && live(active)
         {
@@ -293,6 +307,7 @@ impl TrackerPath {
         let Some(uuid) = self.live_source_at(t) else {
             return (None, Vec::new());
         };
+        self.served = true;
         let Some(sample) = self.sources.get(&uuid).and_then(|s| s.sample_at(t)) else {
             return (None, Vec::new());
         };

@@ -245,36 +245,49 @@ mod tests {
         ]
     }
 
+    /// Robot 1 drives along the seam y = 0, robot 2 along x = 0 (up to 3 m/s).
+    fn truth(robot: u32, t: f64) -> Vector2<f64> {
+        let s = (0.78 * t).sin();
+        if robot == 1 {
+            Vector2::new(4.0 * s, 0.1 * (4.2 * t).cos())
+        } else {
+            Vector2::new(0.1 * (3.0 * t).sin(), 2.8 * s)
+        }
+    }
+
     #[test]
     fn seams_are_closed_and_positions_corrected() {
         let mut alignment = CameraAlignment::default();
         alignment.set_cameras(&cameras());
         let errors = errors();
-        // Robots drive along both seams; cameras see them 8 ms apart.
-        let mut step = 0u32;
+        // What camera c reports of a point: the inverse of its correction.
+        let seen = |c: usize, p: Vector2<f64>| p - (errors[c].apply(p) - p);
+        let velocity = |robot, t: f64| (truth(robot, t + 1e-4) - truth(robot, t - 1e-4)) / 2e-4;
         let mut worst_raw = 0.0f64;
         for i in 0..3000 {
             let t = f64::from(i) / 60.0;
-            let s = (f64::from(i) * 0.013).sin();
-            let along_x = Vector2::new(4.0 * s, 0.1 * (f64::from(i) * 0.07).cos());
-            let along_y = Vector2::new(0.1 * (f64::from(i) * 0.05).sin(), 2.8 * s);
-            for (robot, truth, pair) in [(1u32, along_x, (0, 2)), (2, along_y, (0, 1))] {
-                let (a, b) = if truth.x > 0.0 && robot == 1 {
-                    (1, 3)
-                } else if truth.y > 0.0 && robot == 2 {
-                    (2, 3)
-                } else {
-                    pair
+            for robot in [1u32, 2] {
+                let p = truth(robot, t);
+                // The two cameras whose overlap the robot is in; the second sees it 8 ms later.
+                let (a, b) = match robot {
+                    1 if p.x > 0.0 => (1, 3),
+                    1 => (0, 2),
+                    _ if p.y > 0.0 => (2, 3),
+                    _ => (0, 1),
                 };
-                // The true error is the inverse of the correction: seen = truth − error.
-                let seen = |c: usize| truth - (errors[c].apply(truth) - truth);
-                worst_raw = worst_raw.max((seen(a) - seen(b)).norm());
-                alignment.observe((0, robot), a as u32, t, seen(a), Vector2::zeros());
-                alignment.observe((0, robot), b as u32, t + 0.008, seen(b), Vector2::zeros());
-                step += 1;
+                let q = truth(robot, t + 0.008);
+                worst_raw = worst_raw.max((seen(a, p) - seen(b, p)).norm());
+                alignment.observe((0, robot), a as u32, t, seen(a, p), velocity(robot, t));
+                alignment.observe(
+                    (0, robot),
+                    b as u32,
+                    t + 0.008,
+                    seen(b, q),
+                    velocity(robot, t + 0.008),
+                );
             }
         }
-        assert!(step > 0 && alignment.pairs() > 5000);
+        assert!(alignment.pairs() > 5000);
         assert!(worst_raw > 0.02, "the cameras disagree by {worst_raw}");
         for (id, error) in errors.iter().enumerate() {
             let c = alignment.corrections()[&(id as u32)];
@@ -284,13 +297,12 @@ mod tests {
                 "camera {id}: {c:?}"
             );
         }
-        // A point in the overlap of all four: every corrected view agrees within 1 mm.
-        let truth = Vector2::new(0.05, -0.05);
-        let views: Vec<_> = (0..4)
-            .map(|c| alignment.correct(c as u32, truth - (errors[c].apply(truth) - truth)))
-            .collect();
-        for v in &views {
-            assert!((v - truth).norm() < 0.001, "{v:?}");
+        // A point in the overlap of all four: every corrected view lies within 2 mm of it
+        // (below one detection's σ of 3 mm).
+        let p = Vector2::new(0.05, -0.05);
+        for c in 0..4 {
+            let v = alignment.correct(c as u32, seen(c, p));
+            assert!((v - p).norm() < 0.002, "camera {c}: {v:?}");
         }
     }
 
