@@ -443,7 +443,10 @@ mod tests {
                 assert!(ball.is_some_and(|b| b.pos.norm() < 0.002), "{ball:?}");
             }
         }
-        assert_eq!(late_outliers, 0, "both cameras' ball detections are in the gate");
+        assert_eq!(
+            late_outliers, 0,
+            "both cameras' ball detections are in the gate"
+        );
     }
 
     #[test]
