@@ -17,7 +17,7 @@
 use nalgebra::Vector2;
 
 use super::config::EventConfig;
-use super::contact::contacts;
+use super::contact::ball_contacts;
 use super::field::is_out;
 use super::flight::{Flight, FlightStep, reception_start};
 use super::kick::{KickDetector, KickStart};
@@ -105,9 +105,9 @@ impl EventDetector {
             return;
         }
         // 3. Contacts.
-        let found = contacts(
+        let found = ball_contacts(
             &frame.robots,
-            ball.pos,
+            &ball,
             self.previous_ball,
             &frame.geometry,
             &self.config,
