@@ -35,6 +35,10 @@ pub const PRIOR_SHIFT_M: f64 = 0.05;
 pub const PRIOR_ROTATION_RAD: f64 = 0.02;
 /// One observation's standard deviation (m): two robot detections of σ = 3 mm each.
 pub const PAIR_SIGMA_M: f64 = 0.0042;
+/// A camera is corrected only once the standard deviation of its correction is at most this
+/// (m): a third of one detection's σ (3 mm), so a correction that is still uncertain adds at
+/// most 5 % in quadrature to a clean camera's error instead of moving it by millimetres.
+pub const MAX_CORRECTION_SIGMA_M: f64 = 0.001;
 
 /// One camera's correction.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -199,10 +203,13 @@ impl CameraAlignment {
             return;
         };
         let x = cholesky.solve(rhs);
+        let covariance = gauge_free(&cholesky.inverse(), &self.centres) * PAIR_SIGMA_M.powi(2);
+        let levers = levers(normal);
         self.corrections = self
             .centres
             .iter()
             .enumerate()
+            .filter(|(k, _)| determined(&covariance, k * 3, levers[*k]))
             .map(|(k, (id, centre))| {
                 (
                     *id,
@@ -215,6 +222,55 @@ impl CameraAlignment {
             })
             .collect();
     }
+}
+
+/// The RMS distance (m) of each camera's observations from its centre, from the normal
+/// equations (its rotation's diagonal is Σ|r|², its shift's the number of observations).
+fn levers(normal: &DMatrix<f64>) -> Vec<f64> {
+    (0..normal.nrows() / 3)
+        .map(|k| {
+            let pairs = normal[(3 * k, 3 * k)];
+            if pairs > 0.0 {
+                (normal[(3 * k + 2, 3 * k + 2)] / pairs).sqrt()
+            } else {
+                0.0
+            }
+        })
+        .collect()
+}
+
+/// The covariance without its gauge: moving or turning the whole field (all cameras
+/// together) changes no disagreement, so only the prior pins it; that part is removed by
+/// projecting the parameters orthogonally to the three rigid motions of the field (a shift
+/// in x, in y, and a turn φ about the origin: θ_c = φ, d_c = φ·J·o_c).
+fn gauge_free(covariance: &DMatrix<f64>, centres: &BTreeMap<u32, Vector2<f64>>) -> DMatrix<f64> {
+    let n = 3 * centres.len();
+    let mut gauge = DMatrix::zeros(n, 3);
+    for (k, o) in centres.values().enumerate() {
+        gauge[(3 * k, 0)] = 1.0;
+        gauge[(3 * k + 1, 1)] = 1.0;
+        gauge[(3 * k, 2)] = -o.y;
+        gauge[(3 * k + 1, 2)] = o.x;
+        gauge[(3 * k + 2, 2)] = 1.0;
+    }
+    let gram = gauge.transpose() * &gauge;
+    let Some(gram_inverse) = gram.try_inverse() else {
+        return covariance.clone();
+    };
+    let projection = DMatrix::identity(n, n) - &gauge * gram_inverse * gauge.transpose();
+    &projection * covariance * projection.transpose()
+}
+
+/// Whether a camera's correction (its parameters from index `i` of the gauge-free
+/// `covariance`) is known to within [`MAX_CORRECTION_SIGMA_M`]: both shifts, and the rotation
+/// at the RMS distance `lever_m` of its observations from the camera. Few pairs along one
+/// short stretch of a seam leave the rotation and the shift along the seam free: such a
+/// camera stays uncorrected until more of its overlaps are seen.
+fn determined(covariance: &DMatrix<f64>, i: usize, lever_m: f64) -> bool {
+    let limit_m2 = MAX_CORRECTION_SIGMA_M * MAX_CORRECTION_SIGMA_M;
+    covariance[(i, i)] <= limit_m2
+        && covariance[(i + 1, i + 1)] <= limit_m2
+        && covariance[(i + 2, i + 2)] * lever_m * lever_m <= limit_m2
 }
 
 #[cfg(test)]
