@@ -17,6 +17,9 @@ mod it_world;
 #[path = "it_events.rs"]
 mod it_events;
 
+#[path = "it_realism.rs"]
+mod it_realism;
+
 #[path = "it_stats.rs"]
 mod it_stats;
 

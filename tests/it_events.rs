@@ -21,6 +21,11 @@ pub fn detect(path: &Path) -> (Vec<Kick>, Vec<Possession>) {
         detector.push(&frame, &mut events);
     }
     detector.finish(&mut events);
+    split(events)
+}
+
+/// Kicks (in kick order) and possessions of a list of events.
+pub fn split(events: Vec<Event>) -> (Vec<Kick>, Vec<Possession>) {
     let mut kicks = Vec::new();
     let mut possessions = Vec::new();
     for event in events {
@@ -55,14 +60,16 @@ fn secs(ns: i64) -> f64 {
 }
 
 /// What the event detector scored on one log against its truth.
-struct Scores {
-    kick_precision: f64,
-    kick_recall: f64,
+pub struct Scores {
+    pub kick_precision: f64,
+    pub kick_recall: f64,
+    /// True chip kicks matched and flagged `chipped`, and true chip kicks.
+    pub chips: (usize, usize),
     /// Kicks matched whose target (pass, shot, clear) is the truth's, over true kicks.
-    target_agreement: f64,
-    pass_outcomes: f64,
-    possession_precision: f64,
-    possession_recall: f64,
+    pub target_agreement: f64,
+    pub pass_outcomes: f64,
+    pub possession_precision: f64,
+    pub possession_recall: f64,
 }
 
 /// Kick targets must agree with the truth for at least this share of the true kicks (an
@@ -85,10 +92,13 @@ fn target_name(target: KickTarget) -> &'static str {
 /// Per log: kicks, kick targets, pass outcomes and possessions against the truth.
 fn scores(name: &str) -> Scores {
     let (kicks, possessions) = detect(&reference(name));
+    scores_of(name, &kicks, &possessions)
+}
+
+/// [`scores`] of events already detected on the log `name`.
+pub fn scores_of(name: &str, kicks: &[Kick], possessions: &[Possession]) -> Scores {
     let truth = truth(name);
     let true_kicks = truth["kicks"].as_array().unwrap();
-    let start_unix = truth["log"]["first_message_ns"].as_i64().unwrap();
-    let _ = start_unix;
     // Kick matching: same kicker, |Δt| ≤ 50 ms, one-to-one.
     let mut used = vec![false; kicks.len()];
     let mut matched_kick = vec![None; true_kicks.len()];
@@ -131,6 +141,14 @@ fn scores(name: &str) -> Scores {
             );
         }
     }
+    // Chips: every true chip kick, through its match; unmatched ones count as not flagged.
+    let true_chips: Vec<usize> = (0..true_kicks.len())
+        .filter(|i| true_kicks[*i]["chipped"].as_bool() == Some(true))
+        .collect();
+    let flagged = true_chips
+        .iter()
+        .filter(|i| matched_kick[**i].is_some_and(|j| kicks[j].chipped == Some(true)))
+        .count();
     // Kick targets: every true kick, through its match (unmatched count as wrong); the
     // confusion matrix has rows truth pass, shot, clear and columns ours, then unmatched.
     let mut confusion = [[0usize; 4]; 3];
@@ -239,9 +257,11 @@ fn scores(name: &str) -> Scores {
         true_possessions.len(),
         possessions.len()
     );
+    eprintln!("{name}: chips flagged {flagged}/{}", true_chips.len());
     Scores {
         kick_precision: precision,
         kick_recall: recall,
+        chips: (flagged, true_chips.len()),
         target_agreement,
         pass_outcomes: pass_accuracy,
         possession_precision,

@@ -19,22 +19,30 @@ pub fn matched(name: &str) -> (Vec<serde_json::Value>, Vec<Option<PossessionLabe
         &mut |_, _| {},
     )
     .expect("labels");
+    matched_of(name, &run.labels)
+}
+
+/// [`matched`] of labels already made on the log `name`.
+pub fn matched_of(
+    name: &str,
+    labels: &[PossessionLabel],
+) -> (Vec<serde_json::Value>, Vec<Option<PossessionLabel>>) {
     let truth = truth(name);
     let possessions = truth["possessions"].as_array().unwrap().clone();
-    let mut taken = vec![false; run.labels.len()];
+    let mut taken = vec![false; labels.len()];
     let ours = possessions
         .iter()
         .map(|p| {
             let who = robot(p).unwrap();
             let t = p["t_start"].as_f64().unwrap();
-            let j = run.labels.iter().enumerate().position(|(j, l)| {
+            let j = labels.iter().enumerate().position(|(j, l)| {
                 !taken[j]
                     && l.robot_id == who.id
                     && l.team_color == who.team.name()
                     && (l.log_time_start_ns as f64 * 1e-9 - t).abs() <= 0.15
             })?;
             taken[j] = true;
-            Some(run.labels[j].clone())
+            Some(labels[j].clone())
         })
         .collect();
     (possessions, ours)
@@ -42,9 +50,18 @@ pub fn matched(name: &str) -> (Vec<serde_json::Value>, Vec<Option<PossessionLabe
 
 fn scores(name: &str) -> (f64, f64) {
     let (truth, ours) = matched(name);
+    scores_of(name, &truth, &ours)
+}
+
+/// Maneuver accuracy and threat agreement of matched labels.
+pub fn scores_of(
+    name: &str,
+    truth: &[serde_json::Value],
+    ours: &[Option<PossessionLabel>],
+) -> (f64, f64) {
     let mut confusion = [[0usize; 5]; 4];
     let mut threat_right = 0usize;
-    for (t, o) in truth.iter().zip(&ours) {
+    for (t, o) in truth.iter().zip(ours) {
         let want = Skill::from_code(t["maneuver"].as_str().unwrap()).unwrap();
         let row = Skill::ALL.iter().position(|s| *s == want).unwrap();
         let col = o.as_ref().map_or(4, |l| {

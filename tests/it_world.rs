@@ -337,12 +337,11 @@ fn vision_accuracy_match_11v11() {
 /// (issue #12's target; its robot target is [`ROBOT_POS_RMSE_M`]).
 const REALISM_BALL_RMSE_M: f64 = 0.010;
 
-fn realism_accuracy(config: &WorldConfig) -> (Accuracy, Vec<Frame>) {
-    let log = fixture("realism-11v11.log.gz");
-    let frames = run_frames(&log, config, TimeWindow::default());
+fn realism_accuracy(source: SourceChoice) -> (Accuracy, &'static [Frame]) {
+    let frames = &crate::it_realism::run(source).frames;
     let truth = read_truth(&fixture("realism-11v11.log.gz.truth.csv.gz"));
     let kicks = kick_times(&fixture("realism-11v11.log.gz.truth.json"));
-    (accuracy(&frames, &truth, &kicks), frames)
+    (accuracy(frames, &truth, &kicks), frames)
 }
 
 fn check_realism(name: &str, acc: &Accuracy) {
@@ -364,10 +363,7 @@ fn check_realism(name: &str, acc: &Accuracy) {
 #[test]
 fn tracker_accuracy_realism_11v11() {
     // Two tracker sources, one of which stops sending for 20 s: frames continue.
-    let (acc, frames) = realism_accuracy(&WorldConfig {
-        source: SourceChoice::Tracker,
-        ..Default::default()
-    });
+    let (acc, frames) = realism_accuracy(SourceChoice::Tracker);
     check_realism("realism-11v11 (tracker)", &acc);
     let missing = frames.iter().filter(|f| f.robots.is_empty()).count();
     assert!(missing < 10, "{missing} frames without robots");
@@ -375,7 +371,7 @@ fn tracker_accuracy_realism_11v11() {
 
 #[test]
 fn vision_accuracy_realism_11v11() {
-    let (acc, _) = realism_accuracy(&vision_config());
+    let (acc, _) = realism_accuracy(SourceChoice::Vision);
     check_realism("realism-11v11 (vision)", &acc);
 }
 

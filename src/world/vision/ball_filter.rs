@@ -18,8 +18,11 @@
 //! field, a false detection on the boundary). The other way round, while the track is outside
 //! the field a confirmed candidate inside it takes over at once, even though the outside ball
 //! is still being measured: the filter returns to the real ball as soon as it is seen twice.
-//! The real ball still leaves the field tracked (it crosses the line in-gate), and a ball
-//! outside is taken when no track is alive (the game ball was lost for
+//! The real ball still leaves the field tracked (it crosses the line in-gate). While the
+//! track is outside the field too (the game ball went out and waits for placement), a ball
+//! outside is taken only where the game ball could have got to since it was last measured
+//! (at [`BallFilterConfig::max_speed_mps`]): a ball cannot jump metres between two frames. A
+//! ball outside is otherwise taken only when no track is alive (the game ball was lost for
 //! [`BallFilterConfig::max_coast_s`]).
 
 use nalgebra::{Vector2, Vector3};
@@ -504,10 +507,18 @@ impl BallFilter {
         // The game-ball rule: an alive track inside the field is not replaced by a ball
         // outside it (the candidate is kept while it lasts).
         let outside = |pos| self.field.is_some_and(|f| f.outside(pos));
+        // Nor by a ball outside it that the game ball cannot have reached since it was last
+        // measured, even at the fastest speed a ball can have (`max_speed_mps`): a spare ball
+        // beside the field while the game ball is out of play somewhere else.
+        let unreachable = |track: &Track| {
+            let reach_m = config.max_speed_mps * (fit.t - track.last_seen).max(0.0)
+                + CANDIDATE_TOLERANCE_M;
+            (fit.pos - track.pos).norm() > reach_m
+        };
         if let Some(track) = &self.track
             && m.t - track.last_seen <= config.max_coast_s
             && outside(fit.pos)
-            && !outside(track.pos)
+            && (!outside(track.pos) || unreachable(track))
         {
             self.stats.rejected_outside += 1;
             return;

@@ -224,6 +224,39 @@ fn a_ball_resting_outside_never_becomes_the_game_ball() {
 }
 
 #[test]
+fn a_spare_ball_outside_is_not_taken_while_the_game_ball_is_out_elsewhere() {
+    // The game ball has left the field over the far touch line and rests there, hidden now
+    // and then for 0.2 s (a robot comes to place it); a spare ball rests beyond the other
+    // touch line, 11 m away, and is seen every frame.
+    let mut filter = BallFilter::new(BallFilterConfig::default());
+    filter.set_field(division_a());
+    let mut noise = Noise(23);
+    let real = Vector2::new(-5.84, 4.62);
+    let spare = Vector2::new(5.43, -4.73);
+    for (i, t) in frames(300).enumerate() {
+        if i % 60 < 48 {
+            filter.update(BallMeasurement {
+                t,
+                pos: real + Vector2::new(noise.normal(0.002), noise.normal(0.002)),
+                near_robot: false,
+                camera: None,
+            });
+        }
+        filter.update(BallMeasurement {
+            t: t + 0.004,
+            pos: spare + Vector2::new(noise.normal(0.002), noise.normal(0.002)),
+            near_robot: false,
+            camera: None,
+        });
+        if i > 12 {
+            let state = filter.state_at(t + 0.004).unwrap();
+            assert!((state.pos - real).norm() < 0.05, "at {t}: {:?}", state.pos);
+        }
+    }
+    assert!(filter.stats().rejected_outside > 0);
+}
+
+#[test]
 fn the_filter_returns_to_the_real_ball_at_once() {
     // No game ball for 1 s (picked up): the spare ball outside is all there is. Then the
     // real ball is put down inside the field: the second detection takes it back.
