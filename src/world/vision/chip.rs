@@ -11,11 +11,13 @@
 //! parabola to projected detections with the camera positions).
 //!
 //! A kick is a chip when the fitted apex is above robot height, 0.15 m (the TIGERs pass
-//! detector's chip criterion, detection-practice.md §1.5). After each landing the ball
+//! detector's chip criterion, detection-practice.md §1.5), and the flight explains the
+//! detections significantly better than a decelerating ball on the ground
+//! ([`MIN_CHIP_CHI2_GAIN`]). After each landing the ball
 //! bounces with the geometry's fixed-loss chip model ([`ChipModel`]) until a hop would rise
 //! less than [`MIN_HOP_APEX_M`]; then it rolls.
 
-use nalgebra::{Matrix6, Vector2, Vector3, Vector6};
+use nalgebra::{Matrix5, Matrix6, Vector2, Vector3, Vector5, Vector6};
 
 use crate::world::geometry::ChipModel;
 
@@ -117,6 +119,10 @@ pub struct FlightFit {
     pub hop: Hop,
     /// RMS distance (m) between the detections and the flight's projections.
     pub rms_m: f64,
+    /// How much better (χ², in units of the detection σ²) the flight explains the detections
+    /// than a ball on the ground decelerating along a straight line; see
+    /// [`MIN_CHIP_CHI2_GAIN`].
+    pub chi2_gain: f64,
     /// Standard deviation (m/s) of the fitted vertical speed, from the normal equations
     /// with the detection σ (or the RMS residual, when larger).
     pub vz_sigma_mps: f64,
@@ -168,11 +174,58 @@ pub fn fit_flight(points: &[Projected], index: u32, sigma_m: f64) -> Option<Flig
     // Per axis: the 2D RMS over √2.
     let rms_m = (sum / points.len() as f64).sqrt();
     let sigma = sigma_m.max(rms_m / std::f64::consts::SQRT_2);
+    let chi2_gain = ground_residual_m2(points, hop.vel)
+        .map_or(f64::INFINITY, |ground| (ground - sum) / (sigma * sigma));
     Some(FlightFit {
         hop,
         rms_m,
+        chi2_gain,
         vz_sigma_mps: sigma * vz_variance.max(0.0).sqrt(),
     })
+}
+
+/// A flight must beat the ground model by this much (χ² with one degree of freedom at
+/// 99.9 %, 10.8): the two models differ by one unknown (height and vertical speed against a
+/// deceleration). The parallax of a flight grows quadratically with time, like the sliding
+/// deceleration of a flat kick seen from one side, so a flat kick can fit a low "flight" of
+/// apex above 0.15 m almost as well as the ground: only a significantly better fit is a chip.
+pub const MIN_CHIP_CHI2_GAIN: f64 = 10.8;
+
+/// Sum of squared residuals (m²) of the best ground model: a ball at p₀ moving with v and
+/// decelerating at a (fitted) along the direction `heading` (the flight fit's). `None` for a
+/// degenerate system.
+fn ground_residual_m2(points: &[Projected], heading: Vector2<f64>) -> Option<f64> {
+    let first = points.first()?;
+    let dir = heading.try_normalize(f64::EPSILON)?;
+    let mut normal = Matrix5::<f64>::zeros();
+    let mut rhs = Vector5::<f64>::zeros();
+    let row = |tau: f64, axis: usize| {
+        let mut row = Vector5::<f64>::zeros();
+        row[axis] = 1.0;
+        row[2 + axis] = tau;
+        row[4] = -0.5 * tau * tau * dir[axis];
+        row
+    };
+    for p in points {
+        let tau = p.t - first.t;
+        for axis in 0..2 {
+            let r = row(tau, axis);
+            normal += r * r.transpose();
+            rhs += r * p.pos[axis];
+        }
+    }
+    let x = normal.cholesky()?.solve(&rhs);
+    Some(
+        points
+            .iter()
+            .map(|p| {
+                let tau = p.t - first.t;
+                (0..2)
+                    .map(|axis| (row(tau, axis).dot(&x) - p.pos[axis]).powi(2))
+                    .sum::<f64>()
+            })
+            .sum(),
+    )
 }
 
 /// For this long (s) after a kick (a track restart) its detections are fitted for a flight.
@@ -279,6 +332,7 @@ impl ChipTracker {
         };
         let chip = fit.hop.vz > 0.0
             && fit.hop.apex_m() > CHIP_APEX_M
+            && fit.chi2_gain >= MIN_CHIP_CHI2_GAIN
             && fit.rms_m <= FLIGHT_GATE_M / 2.0
             && fit.vz_sigma_mps <= MAX_VZ_SIGMA_MPS;
         if chip {
@@ -423,6 +477,7 @@ mod tests {
         assert!((hop.apex_m() - truth.apex_m()).abs() < 0.03);
         assert!(hop.apex_m() > CHIP_APEX_M);
         assert!((hop.landing_t() - truth.landing_t()).abs() < 0.03);
+        assert!(fit.chi2_gain >= MIN_CHIP_CHI2_GAIN, "{fit:?}");
     }
 
     #[test]
@@ -442,8 +497,9 @@ mod tests {
                 });
             }
         }
-        let hop = fit_flight(&points, 0, 0.002).unwrap().hop;
-        assert!(hop.apex_m() < 0.05, "{hop:?}");
+        let fit = fit_flight(&points, 0, 0.002).unwrap();
+        assert!(fit.hop.apex_m() < 0.05, "{fit:?}");
+        assert!(fit.chi2_gain < MIN_CHIP_CHI2_GAIN, "{fit:?}");
     }
 
     #[test]
