@@ -39,6 +39,11 @@ pub const PAIR_SIGMA_M: f64 = 0.0042;
 /// (m): a third of one detection's σ (3 mm), so a correction that is still uncertain adds at
 /// most 5 % in quadrature to a clean camera's error instead of moving it by millimetres.
 pub const MAX_CORRECTION_SIGMA_M: f64 = 0.001;
+/// A correction smaller than this (m) is not applied: three standard deviations of the
+/// estimate ([`MAX_CORRECTION_SIGMA_M`]), so a well-calibrated camera, whose estimate is
+/// noise (and the small bias of pairing detections 8 ms apart through an estimated
+/// velocity), is left as it is; the miscalibrations this is for are 1–5 cm.
+pub const MIN_CORRECTION_M: f64 = 3.0 * MAX_CORRECTION_SIGMA_M;
 
 /// One camera's correction.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -209,7 +214,9 @@ impl CameraAlignment {
             .centres
             .iter()
             .enumerate()
-            .filter(|(k, _)| determined(&covariance, k * 3, levers[*k]))
+            .filter(|(k, _)| {
+                determined(&covariance, k * 3, levers[*k]) && significant(&x, k * 3, levers[*k])
+            })
             .map(|(k, (id, centre))| {
                 (
                     *id,
@@ -222,6 +229,15 @@ impl CameraAlignment {
             })
             .collect();
     }
+}
+
+/// Whether a camera's correction (its parameters from index `i` of the solution `x`) moves
+/// its detections by at least [`MIN_CORRECTION_M`] (shift and rotation at the RMS distance
+/// `lever_m` of its observations, combined as an RMS).
+fn significant(x: &DVector<f64>, i: usize, lever_m: f64) -> bool {
+    let shift_m2 = x[i] * x[i] + x[i + 1] * x[i + 1];
+    let turn_m = x[i + 2] * lever_m;
+    (shift_m2 + turn_m * turn_m).sqrt() >= MIN_CORRECTION_M
 }
 
 /// The RMS distance (m) of each camera's observations from its centre, from the normal
