@@ -511,8 +511,8 @@ impl BallFilter {
         // measured, even at the fastest speed a ball can have (`max_speed_mps`): a spare ball
         // beside the field while the game ball is out of play somewhere else.
         let unreachable = |track: &Track| {
-            let reach_m = config.max_speed_mps * (fit.t - track.last_seen).max(0.0)
-                + CANDIDATE_TOLERANCE_M;
+            let reach_m =
+                config.max_speed_mps * (fit.t - track.last_seen).max(0.0) + CANDIDATE_TOLERANCE_M;
             (fit.pos - track.pos).norm() > reach_m
         };
         if let Some(track) = &self.track

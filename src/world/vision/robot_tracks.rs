@@ -88,12 +88,12 @@ impl RobotTracks {
             self.stats.misreads += 1;
             return;
         }
-        if !self.tracks.contains_key(&key) {
-            self.tracks.insert(key, RobotTrack::new(m, config));
-            return;
-        }
-        let Some(track) = self.tracks.get_mut(&key) else {
-            return;
+        let track = match self.tracks.entry(key) {
+            std::collections::btree_map::Entry::Vacant(vacant) => {
+                vacant.insert(RobotTrack::new(m, config));
+                return;
+            }
+            std::collections::btree_map::Entry::Occupied(occupied) => occupied.into_mut(),
         };
         if track.timed_out(m.t, config) {
             if !track.confirmed() {
@@ -122,11 +122,12 @@ impl RobotTracks {
                 }
             })
             .or_insert_with(|| RobotTrack::new(m, config));
-        if hypothesis.confirmed() && hypothesis.first_seen() > last_seen {
-            if let Some(replacement) = self.pending.remove(&key) {
-                self.tracks.insert(key, replacement);
-                self.stats.restarts += 1;
-            }
+        if hypothesis.confirmed()
+            && hypothesis.first_seen() > last_seen
+            && let Some(replacement) = self.pending.remove(&key)
+        {
+            self.tracks.insert(key, replacement);
+            self.stats.restarts += 1;
         }
     }
 
