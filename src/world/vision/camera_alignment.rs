@@ -2,7 +2,8 @@
 //! 4–5 cm; ssl-rules PR #4, detection-practice.md §4), so an object in the overlap of two
 //! cameras is reported twice, a few centimetres apart, and jumps when it crosses the seam.
 //!
-//! Every robot seen by two cameras within [`PAIR_WINDOW_S`] gives one observation of how the
+//! Every robot (and a ball at rest) seen by two cameras within [`PAIR_WINDOW_S`] gives one
+//! observation of how the
 //! two cameras disagree (the earlier detection moved to the later time with the robot's
 //! velocity). Each camera c gets a small rigid correction — a shift d_c and a rotation θ_c
 //! about the camera's own position o_c (from the calibration): p ↦ p + d_c + θ_c·J(p − o_c),
@@ -13,7 +14,7 @@
 //! per [`SOLVE_EVERY_S`] of capture time from sums accumulated over the whole game, so
 //! memory stays constant.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, VecDeque};
 
 use nalgebra::{DMatrix, DVector, Vector2, Vector3};
 
@@ -44,6 +45,19 @@ pub const MAX_CORRECTION_SIGMA_M: f64 = 0.001;
 /// noise (and the small bias of pairing detections 8 ms apart through an estimated
 /// velocity), is left as it is; the miscalibrations this is for are 1–5 cm.
 pub const MIN_CORRECTION_M: f64 = 3.0 * MAX_CORRECTION_SIGMA_M;
+
+/// A ball has moved less than [`REST_TOLERANCE_M`] over this long (s) to be at rest: five
+/// camera frames at 60 Hz.
+pub const REST_BASELINE_S: f64 = 0.083;
+/// See [`REST_BASELINE_S`] (m): three σ of the difference of two ball detections (σ = 2 mm
+/// each), so a resting ball passes and a ball faster than 0.1 m/s does not; paired over one
+/// frame (17 ms) such a ball moves less than 2 mm.
+pub const REST_TOLERANCE_M: f64 = 0.0085;
+/// Ball detections kept per camera for the rest test: a camera frame may hold a few balls
+/// (false detections, a spare ball) over the baseline's six frames.
+const MAX_BALL_HISTORY: usize = 24;
+/// The key under which resting ball detections pair (robot keys are team 0 or 1 and id).
+const BALL_KEY: (u8, u32) = (2, 0);
 
 /// One camera's correction.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -78,6 +92,8 @@ pub struct CameraAlignment {
     /// Normal equations over (shift x, shift y, rotation) per camera, in `centres` order.
     normal: Option<(DMatrix<f64>, DVector<f64>)>,
     last_seen: BTreeMap<(u8, u32), Seen>,
+    /// Recent ball detections (time, position) by camera, for the rest test.
+    ball_seen: BTreeMap<u32, VecDeque<(f64, Vector2<f64>)>>,
     pairs: u64,
     last_solve_t: Option<f64>,
     corrections: BTreeMap<u32, Correction>,
@@ -117,6 +133,26 @@ impl CameraAlignment {
         self.corrections
             .get(&camera)
             .map_or(0.0, |c| c.rotation_rad)
+    }
+
+    /// Takes one raw ball detection: a ball at rest seen by two cameras is a pair like a
+    /// robot's (the ball at the centre before a kick-off is in the overlap of four cameras).
+    /// The ball is at rest for a camera when that camera saw it within
+    /// [`REST_TOLERANCE_M`] of here [`REST_BASELINE_S`] before; the pair then needs no
+    /// velocity. Balls in motion are left to the robots: their velocity is what the
+    /// corrections are needed for.
+    pub fn observe_ball(&mut self, camera: u32, t: f64, pos: Vector2<f64>) {
+        let history = self.ball_seen.entry(camera).or_default();
+        history.retain(|(seen_t, _)| t - seen_t <= REST_BASELINE_S + PAIR_WINDOW_S);
+        let at_rest = history.iter().any(|(seen_t, seen)| {
+            t - seen_t >= REST_BASELINE_S && (pos - seen).norm() <= REST_TOLERANCE_M
+        });
+        if history.len() < MAX_BALL_HISTORY {
+            history.push_back((t, pos));
+        }
+        if at_rest {
+            self.observe(BALL_KEY, camera, t, pos, Vector2::zeros());
+        }
     }
 
     /// Takes one raw robot detection (`robot` = team and id packed) with the robot's current
@@ -376,6 +412,28 @@ mod tests {
             let v = alignment.correct(c as u32, seen(c, p));
             assert!((v - p).norm() < 0.002, "camera {c}: {v:?}");
         }
+    }
+
+    #[test]
+    fn a_resting_ball_pairs_and_a_rolling_one_does_not() {
+        let mut alignment = CameraAlignment::default();
+        alignment.set_cameras(&cameras());
+        // At rest on the seam of cameras 0 and 1, seen 15 mm apart by the two.
+        for i in 0..60 {
+            let t = f64::from(i) / 60.0;
+            alignment.observe_ball(0, t, Vector2::new(0.015, -1.5));
+            alignment.observe_ball(1, t + 0.008, Vector2::new(0.0, -1.5));
+        }
+        let resting = alignment.pairs();
+        assert!(resting > 90, "{resting} pairs");
+        // Kicked away and rolling at 1 m/s along the seam: no pairs.
+        for i in 60..120 {
+            let t = f64::from(i) / 60.0;
+            let y = -1.4 + (t - 1.0);
+            alignment.observe_ball(0, t, Vector2::new(0.015, y));
+            alignment.observe_ball(1, t + 0.008, Vector2::new(0.0, y + 0.008));
+        }
+        assert_eq!(alignment.pairs(), resting);
     }
 
     #[test]

@@ -299,6 +299,7 @@ impl VisionWorld {
         }
         let camera = self.cameras.get(&packet.camera).copied();
         for &(_, raw) in &packet.balls {
+            self.alignment.observe_ball(packet.camera, packet.t, raw);
             let pos = self.alignment.correct(packet.camera, raw);
             let near_robot =
                 self.robots
