@@ -9,7 +9,7 @@ use crate::events::crosscheck::{CrossCheckSummary, RefereeCrossCheck};
 use crate::events::heading::{HeadingWatch, MISSING_HEADINGS_WARNING};
 use crate::events::team_possession::{TeamPossession, TeamPossessionTime};
 use crate::events::{Event, EventDetector};
-use crate::input::Message;
+use crate::input::{LogMessage, Message};
 use crate::input::{MessageStream, OpenOptions, open};
 use crate::labels::labeler::NEAREST_FRAME_S;
 use crate::labels::{Labeler, PossessionLabel};
@@ -102,7 +102,7 @@ fn stream_frames(
     options: &OpenOptions,
     config: &Config,
     on_progress: &mut dyn FnMut(u64, Option<u64>),
-    on_message: &mut dyn FnMut(&Message),
+    on_message: &mut dyn FnMut(&LogMessage),
     on_frame: &mut dyn FnMut(Frame),
 ) -> anyhow::Result<Streamed> {
     let records =
@@ -115,7 +115,7 @@ fn stream_frames(
     let mut first_receive_ns = None;
     while let Some(message) = messages.next() {
         first_receive_ns.get_or_insert(message.receive_ns);
-        on_message(&message.message);
+        on_message(&message);
         referee.message(&message.message);
         builder.push(&message);
         while let Some(mut frame) = builder.pop_frame() {
@@ -277,9 +277,9 @@ pub fn detect_events(
         options,
         config,
         on_progress,
-        &mut |message| match message {
-            Message::Referee(referee) => crosscheck.push_referee(referee),
-            Message::Tracker(packet) => crosscheck.push_tracker(packet),
+        &mut |message| match &message.message {
+            Message::Referee(referee) => crosscheck.push_referee(referee, message.receive_ns),
+            Message::Tracker(packet) => crosscheck.push_tracker(packet, message.receive_ns),
             _ => {}
         },
         &mut |mut frame| {

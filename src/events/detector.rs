@@ -19,7 +19,7 @@
 use nalgebra::Vector2;
 
 use super::config::EventConfig;
-use super::contact::contacts;
+use super::contact::ball_contacts;
 use super::continuity::{Continuity, RecordingGap};
 use super::field::is_out;
 use super::flight::{Flight, FlightStep, reception_start};
@@ -129,9 +129,9 @@ impl EventDetector {
             return;
         }
         // 3. Contacts.
-        let found = contacts(
+        let found = ball_contacts(
             &frame.robots,
-            ball.pos,
+            &ball,
             self.previous_ball,
             &frame.geometry,
             &self.config,

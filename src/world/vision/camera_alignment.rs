@@ -1,0 +1,451 @@
+//! Camera seams: each camera's calibration is a little off (real fields: 1–2 cm, up to
+//! 4–5 cm; ssl-rules PR #4, detection-practice.md §4), so an object in the overlap of two
+//! cameras is reported twice, a few centimetres apart, and jumps when it crosses the seam.
+//!
+//! Every robot (and a ball at rest) seen by two cameras within [`PAIR_WINDOW_S`] gives one
+//! observation of how the
+//! two cameras disagree (the earlier detection moved to the later time with the robot's
+//! velocity). Each camera c gets a small rigid correction — a shift d_c and a rotation θ_c
+//! about the camera's own position o_c (from the calibration): p ↦ p + d_c + θ_c·J(p − o_c),
+//! J the quarter turn — and the corrections are the least-squares solution making all
+//! observations agree. What the overlaps cannot tell (all cameras shifted or turned
+//! together) is pinned by a weak prior towards zero, so the corrections have zero mean: the
+//! field is where the cameras agree on average. The solve (3 unknowns per camera) runs once
+//! per [`SOLVE_EVERY_S`] of capture time from sums accumulated over the whole game, so
+//! memory stays constant.
+
+use std::collections::{BTreeMap, VecDeque};
+
+use nalgebra::{DMatrix, DVector, Vector2, Vector3};
+
+/// Two detections of one robot by two cameras form a pair when they are at most this far
+/// apart in time (s): one camera frame at 60 Hz.
+pub const PAIR_WINDOW_S: f64 = 0.017;
+/// Pairs whose detections disagree by more than this (m) are not the same robot (or one of
+/// them is a misread): 0.1 m, twice the worst real calibration disagreement.
+pub const PAIR_GATE_M: f64 = 0.1;
+/// Corrections are solved again after this much capture time (s).
+pub const SOLVE_EVERY_S: f64 = 1.0;
+/// Pairs needed before the first solve: enough to average the detection noise (4 mm per
+/// pair) below 1 mm for every seam.
+pub const MIN_PAIRS: u64 = 200;
+/// Prior standard deviation of one camera's shift (m) and rotation (rad): weak against the
+/// data (a few centimetres and about a degree), it only fixes what no overlap observes.
+pub const PRIOR_SHIFT_M: f64 = 0.05;
+/// See [`PRIOR_SHIFT_M`].
+pub const PRIOR_ROTATION_RAD: f64 = 0.02;
+/// One observation's standard deviation (m): two robot detections of σ = 3 mm each.
+pub const PAIR_SIGMA_M: f64 = 0.0042;
+/// A camera is corrected only once the standard deviation of its correction is at most this
+/// (m): a third of one detection's σ (3 mm), so a correction that is still uncertain adds at
+/// most 5 % in quadrature to a clean camera's error instead of moving it by millimetres.
+pub const MAX_CORRECTION_SIGMA_M: f64 = 0.001;
+/// A correction smaller than this (m) is not applied: three standard deviations of the
+/// estimate ([`MAX_CORRECTION_SIGMA_M`]), so a well-calibrated camera, whose estimate is
+/// noise (and the small bias of pairing detections 8 ms apart through an estimated
+/// velocity), is left as it is; the miscalibrations this is for are 1–5 cm.
+pub const MIN_CORRECTION_M: f64 = 3.0 * MAX_CORRECTION_SIGMA_M;
+
+/// A ball has moved less than [`REST_TOLERANCE_M`] over this long (s) to be at rest: five
+/// camera frames at 60 Hz.
+pub const REST_BASELINE_S: f64 = 0.083;
+/// See [`REST_BASELINE_S`] (m): three σ of the difference of two ball detections (σ = 2 mm
+/// each), so a resting ball passes and a ball faster than 0.1 m/s does not; paired over one
+/// frame (17 ms) such a ball moves less than 2 mm.
+pub const REST_TOLERANCE_M: f64 = 0.0085;
+/// Ball detections kept per camera for the rest test: a camera frame may hold a few balls
+/// (false detections, a spare ball) over the baseline's six frames.
+const MAX_BALL_HISTORY: usize = 24;
+/// The key under which resting ball detections pair (robot keys are team 0 or 1 and id).
+const BALL_KEY: (u8, u32) = (2, 0);
+
+/// One camera's correction.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Correction {
+    pub shift: Vector2<f64>,
+    pub rotation_rad: f64,
+    /// The camera position on the field (m), the centre of the rotation.
+    pub centre: Vector2<f64>,
+}
+
+impl Correction {
+    /// A position seen by this camera, corrected.
+    pub fn apply(&self, pos: Vector2<f64>) -> Vector2<f64> {
+        let r = pos - self.centre;
+        pos + self.shift + Vector2::new(-r.y, r.x) * self.rotation_rad
+    }
+}
+
+/// The last detection of one robot.
+#[derive(Clone, Copy, Debug)]
+struct Seen {
+    camera: u32,
+    t: f64,
+    pos: Vector2<f64>,
+}
+
+/// Estimates and applies the camera corrections.
+#[derive(Debug, Default)]
+pub struct CameraAlignment {
+    /// Camera centres (m) by id; only cameras with a known position are corrected.
+    centres: BTreeMap<u32, Vector2<f64>>,
+    /// Normal equations over (shift x, shift y, rotation) per camera, in `centres` order.
+    normal: Option<(DMatrix<f64>, DVector<f64>)>,
+    last_seen: BTreeMap<(u8, u32), Seen>,
+    /// Recent ball detections (time, position) by camera, for the rest test.
+    ball_seen: BTreeMap<u32, VecDeque<(f64, Vector2<f64>)>>,
+    pairs: u64,
+    last_solve_t: Option<f64>,
+    corrections: BTreeMap<u32, Correction>,
+}
+
+impl CameraAlignment {
+    /// Uses these camera positions (from the geometry calibration). A new camera set starts
+    /// the estimate afresh.
+    pub fn set_cameras(&mut self, cameras: &BTreeMap<u32, Vector3<f64>>) {
+        let centres: BTreeMap<u32, Vector2<f64>> =
+            cameras.iter().map(|(id, p)| (*id, p.xy())).collect();
+        if centres != self.centres {
+            *self = CameraAlignment {
+                centres,
+                ..CameraAlignment::default()
+            };
+        }
+    }
+
+    /// Pairs observed so far.
+    pub fn pairs(&self) -> u64 {
+        self.pairs
+    }
+
+    /// The current corrections by camera id.
+    pub fn corrections(&self) -> &BTreeMap<u32, Correction> {
+        &self.corrections
+    }
+
+    /// A detection of `camera` corrected (unchanged until corrections are solved).
+    pub fn correct(&self, camera: u32, pos: Vector2<f64>) -> Vector2<f64> {
+        self.corrections.get(&camera).map_or(pos, |c| c.apply(pos))
+    }
+
+    /// The heading correction (rad) of `camera`.
+    pub fn rotation(&self, camera: u32) -> f64 {
+        self.corrections
+            .get(&camera)
+            .map_or(0.0, |c| c.rotation_rad)
+    }
+
+    /// Takes one raw ball detection: a ball at rest seen by two cameras is a pair like a
+    /// robot's (the ball at the centre before a kick-off is in the overlap of four cameras).
+    /// The ball is at rest for a camera when that camera saw it within
+    /// [`REST_TOLERANCE_M`] of here [`REST_BASELINE_S`] before; the pair then needs no
+    /// velocity. Balls in motion are left to the robots: their velocity is what the
+    /// corrections are needed for.
+    pub fn observe_ball(&mut self, camera: u32, t: f64, pos: Vector2<f64>) {
+        let history = self.ball_seen.entry(camera).or_default();
+        history.retain(|(seen_t, _)| t - seen_t <= REST_BASELINE_S + PAIR_WINDOW_S);
+        let at_rest = history.iter().any(|(seen_t, seen)| {
+            t - seen_t >= REST_BASELINE_S && (pos - seen).norm() <= REST_TOLERANCE_M
+        });
+        if history.len() < MAX_BALL_HISTORY {
+            history.push_back((t, pos));
+        }
+        if at_rest {
+            self.observe(BALL_KEY, camera, t, pos, Vector2::zeros());
+        }
+    }
+
+    /// Takes one raw robot detection (`robot` = team and id packed) with the robot's current
+    /// velocity estimate; detections must come in capture order.
+    pub fn observe(
+        &mut self,
+        robot: (u8, u32),
+        camera: u32,
+        t: f64,
+        pos: Vector2<f64>,
+        vel: Vector2<f64>,
+    ) {
+        let Some(index) = self.centres.keys().position(|id| *id == camera) else {
+            return;
+        };
+        if let Some(prev) = self.last_seen.get(&robot).copied()
+            && prev.camera != camera
+            && t - prev.t <= PAIR_WINDOW_S
+            && let Some(prev_index) = self.centres.keys().position(|id| *id == prev.camera)
+        {
+            let q = prev.pos + vel * (t - prev.t);
+            if (pos - q).norm() <= PAIR_GATE_M {
+                self.add_pair(index, pos, prev_index, q);
+            }
+        }
+        self.last_seen.insert(robot, Seen { camera, t, pos });
+        let due = self
+            .last_solve_t
+            .is_none_or(|last| t - last >= SOLVE_EVERY_S);
+        if due && self.pairs >= MIN_PAIRS {
+            self.solve();
+            self.last_solve_t = Some(t);
+        }
+    }
+
+    fn centre(&self, index: usize) -> Vector2<f64> {
+        self.centres
+            .values()
+            .nth(index)
+            .copied()
+            .unwrap_or_default()
+    }
+
+    /// Camera `a` saw `p`, camera `b` saw `q`, of the same point: f_a(p) = f_b(q).
+    fn add_pair(&mut self, a: usize, p: Vector2<f64>, b: usize, q: Vector2<f64>) {
+        let n = 3 * self.centres.len();
+        let (oa, ob) = (self.centre(a), self.centre(b));
+        let (normal, rhs) = self
+            .normal
+            .get_or_insert_with(|| (DMatrix::zeros(n, n), DVector::zeros(n)));
+        let (ra, rb) = (p - oa, q - ob);
+        // Row x: dxa − dxb − θa·ra.y + θb·rb.y = −(p.x − q.x); row y likewise.
+        let rows = [
+            (
+                [3 * a, 3 * b, 3 * a + 2, 3 * b + 2],
+                [1.0, -1.0, -ra.y, rb.y],
+                q.x - p.x,
+            ),
+            (
+                [3 * a + 1, 3 * b + 1, 3 * a + 2, 3 * b + 2],
+                [1.0, -1.0, ra.x, -rb.x],
+                q.y - p.y,
+            ),
+        ];
+        for (cols, coeffs, y) in rows {
+            for (i, ci) in cols.iter().zip(coeffs) {
+                for (j, cj) in cols.iter().zip(coeffs) {
+                    normal[(*i, *j)] += ci * cj;
+                }
+                rhs[*i] += ci * y;
+            }
+        }
+        self.pairs += 1;
+    }
+
+    fn solve(&mut self) {
+        let Some((normal, rhs)) = &self.normal else {
+            return;
+        };
+        let mut system = normal.clone();
+        let shift_prior = (PAIR_SIGMA_M / PRIOR_SHIFT_M).powi(2);
+        let rotation_prior = (PAIR_SIGMA_M / PRIOR_ROTATION_RAD).powi(2);
+        for k in 0..self.centres.len() {
+            system[(3 * k, 3 * k)] += shift_prior;
+            system[(3 * k + 1, 3 * k + 1)] += shift_prior;
+            system[(3 * k + 2, 3 * k + 2)] += rotation_prior;
+        }
+        let Some(cholesky) = system.cholesky() else {
+            return;
+        };
+        let x = cholesky.solve(rhs);
+        let covariance = gauge_free(&cholesky.inverse(), &self.centres) * PAIR_SIGMA_M.powi(2);
+        let levers = levers(normal);
+        self.corrections = self
+            .centres
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| {
+                determined(&covariance, k * 3, levers[*k]) && significant(&x, k * 3, levers[*k])
+            })
+            .map(|(k, (id, centre))| {
+                (
+                    *id,
+                    Correction {
+                        shift: Vector2::new(x[3 * k], x[3 * k + 1]),
+                        rotation_rad: x[3 * k + 2],
+                        centre: *centre,
+                    },
+                )
+            })
+            .collect();
+    }
+}
+
+/// Whether a camera's correction (its parameters from index `i` of the solution `x`) moves
+/// its detections by at least [`MIN_CORRECTION_M`] (shift and rotation at the RMS distance
+/// `lever_m` of its observations, combined as an RMS).
+fn significant(x: &DVector<f64>, i: usize, lever_m: f64) -> bool {
+    let shift_m2 = x[i] * x[i] + x[i + 1] * x[i + 1];
+    let turn_m = x[i + 2] * lever_m;
+    (shift_m2 + turn_m * turn_m).sqrt() >= MIN_CORRECTION_M
+}
+
+/// The RMS distance (m) of each camera's observations from its centre, from the normal
+/// equations (its rotation's diagonal is Σ|r|², its shift's the number of observations).
+fn levers(normal: &DMatrix<f64>) -> Vec<f64> {
+    (0..normal.nrows() / 3)
+        .map(|k| {
+            let pairs = normal[(3 * k, 3 * k)];
+            if pairs > 0.0 {
+                (normal[(3 * k + 2, 3 * k + 2)] / pairs).sqrt()
+            } else {
+                0.0
+            }
+        })
+        .collect()
+}
+
+/// The covariance without its gauge: moving or turning the whole field (all cameras
+/// together) changes no disagreement, so only the prior pins it; that part is removed by
+/// projecting the parameters orthogonally to the three rigid motions of the field (a shift
+/// in x, in y, and a turn φ about the origin: θ_c = φ, d_c = φ·J·o_c).
+fn gauge_free(covariance: &DMatrix<f64>, centres: &BTreeMap<u32, Vector2<f64>>) -> DMatrix<f64> {
+    let n = 3 * centres.len();
+    let mut gauge = DMatrix::zeros(n, 3);
+    for (k, o) in centres.values().enumerate() {
+        gauge[(3 * k, 0)] = 1.0;
+        gauge[(3 * k + 1, 1)] = 1.0;
+        gauge[(3 * k, 2)] = -o.y;
+        gauge[(3 * k + 1, 2)] = o.x;
+        gauge[(3 * k + 2, 2)] = 1.0;
+    }
+    let gram = gauge.transpose() * &gauge;
+    let Some(gram_inverse) = gram.try_inverse() else {
+        return covariance.clone();
+    };
+    let projection = DMatrix::identity(n, n) - &gauge * gram_inverse * gauge.transpose();
+    &projection * covariance * projection.transpose()
+}
+
+/// Whether a camera's correction (its parameters from index `i` of the gauge-free
+/// `covariance`) is known to within [`MAX_CORRECTION_SIGMA_M`]: both shifts, and the rotation
+/// at the RMS distance `lever_m` of its observations from the camera. Few pairs along one
+/// short stretch of a seam leave the rotation and the shift along the seam free: such a
+/// camera stays uncorrected until more of its overlaps are seen.
+fn determined(covariance: &DMatrix<f64>, i: usize, lever_m: f64) -> bool {
+    let limit_m2 = MAX_CORRECTION_SIGMA_M * MAX_CORRECTION_SIGMA_M;
+    covariance[(i, i)] <= limit_m2
+        && covariance[(i + 1, i + 1)] <= limit_m2
+        && covariance[(i + 2, i + 2)] * lever_m * lever_m <= limit_m2
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Four cameras in a 2 × 2 grid over a 9 × 6 m field, 300 mm overlaps.
+    fn cameras() -> BTreeMap<u32, Vector3<f64>> {
+        [(-2.25, -1.5), (2.25, -1.5), (-2.25, 1.5), (2.25, 1.5)]
+            .iter()
+            .enumerate()
+            .map(|(i, (x, y))| (i as u32, Vector3::new(*x, *y, 4.0)))
+            .collect()
+    }
+
+    /// Each camera's (unknown) error, with zero mean as the estimate assumes.
+    fn errors() -> [Correction; 4] {
+        let e = |x, y, r, c: (f64, f64)| Correction {
+            shift: Vector2::new(x, y),
+            rotation_rad: r,
+            centre: Vector2::new(c.0, c.1),
+        };
+        [
+            e(0.012, -0.008, 0.004, (-2.25, -1.5)),
+            e(-0.010, 0.006, -0.003, (2.25, -1.5)),
+            e(0.004, 0.010, -0.005, (-2.25, 1.5)),
+            e(-0.006, -0.008, 0.004, (2.25, 1.5)),
+        ]
+    }
+
+    /// Robot 1 drives along the seam y = 0, robot 2 along x = 0 (up to 3 m/s).
+    fn truth(robot: u32, t: f64) -> Vector2<f64> {
+        let s = (0.78 * t).sin();
+        if robot == 1 {
+            Vector2::new(4.0 * s, 0.1 * (4.2 * t).cos())
+        } else {
+            Vector2::new(0.1 * (3.0 * t).sin(), 2.8 * s)
+        }
+    }
+
+    #[test]
+    fn seams_are_closed_and_positions_corrected() {
+        let mut alignment = CameraAlignment::default();
+        alignment.set_cameras(&cameras());
+        let errors = errors();
+        // What camera c reports of a point: the inverse of its correction.
+        let seen = |c: usize, p: Vector2<f64>| p - (errors[c].apply(p) - p);
+        let velocity = |robot, t: f64| (truth(robot, t + 1e-4) - truth(robot, t - 1e-4)) / 2e-4;
+        let mut worst_raw = 0.0f64;
+        for i in 0..3000 {
+            let t = f64::from(i) / 60.0;
+            for robot in [1u32, 2] {
+                let p = truth(robot, t);
+                // The two cameras whose overlap the robot is in; the second sees it 8 ms later.
+                let (a, b) = match robot {
+                    1 if p.x > 0.0 => (1, 3),
+                    1 => (0, 2),
+                    _ if p.y > 0.0 => (2, 3),
+                    _ => (0, 1),
+                };
+                let q = truth(robot, t + 0.008);
+                worst_raw = worst_raw.max((seen(a, p) - seen(b, p)).norm());
+                alignment.observe((0, robot), a as u32, t, seen(a, p), velocity(robot, t));
+                alignment.observe(
+                    (0, robot),
+                    b as u32,
+                    t + 0.008,
+                    seen(b, q),
+                    velocity(robot, t + 0.008),
+                );
+            }
+        }
+        assert!(alignment.pairs() > 5000);
+        assert!(worst_raw > 0.02, "the cameras disagree by {worst_raw}");
+        for (id, error) in errors.iter().enumerate() {
+            let c = alignment.corrections()[&(id as u32)];
+            assert!((c.shift - error.shift).norm() < 0.001, "camera {id}: {c:?}");
+            assert!(
+                (c.rotation_rad - error.rotation_rad).abs() < 0.0005,
+                "camera {id}: {c:?}"
+            );
+        }
+        // A point in the overlap of all four: every corrected view lies within 2 mm of it
+        // (below one detection's σ of 3 mm).
+        let p = Vector2::new(0.05, -0.05);
+        for c in 0..4 {
+            let v = alignment.correct(c as u32, seen(c, p));
+            assert!((v - p).norm() < 0.002, "camera {c}: {v:?}");
+        }
+    }
+
+    #[test]
+    fn a_resting_ball_pairs_and_a_rolling_one_does_not() {
+        let mut alignment = CameraAlignment::default();
+        alignment.set_cameras(&cameras());
+        // At rest on the seam of cameras 0 and 1, seen 15 mm apart by the two.
+        for i in 0..60 {
+            let t = f64::from(i) / 60.0;
+            alignment.observe_ball(0, t, Vector2::new(0.015, -1.5));
+            alignment.observe_ball(1, t + 0.008, Vector2::new(0.0, -1.5));
+        }
+        let resting = alignment.pairs();
+        assert!(resting > 90, "{resting} pairs");
+        // Kicked away and rolling at 1 m/s along the seam: no pairs.
+        for i in 60..120 {
+            let t = f64::from(i) / 60.0;
+            let y = -1.4 + (t - 1.0);
+            alignment.observe_ball(0, t, Vector2::new(0.015, y));
+            alignment.observe_ball(1, t + 0.008, Vector2::new(0.0, y + 0.008));
+        }
+        assert_eq!(alignment.pairs(), resting);
+    }
+
+    #[test]
+    fn nothing_changes_without_overlap_data() {
+        let mut alignment = CameraAlignment::default();
+        alignment.set_cameras(&cameras());
+        for i in 0..100 {
+            let t = f64::from(i) / 60.0;
+            alignment.observe((0, 1), 0, t, Vector2::new(-2.0, -1.0), Vector2::zeros());
+        }
+        assert_eq!(alignment.pairs(), 0);
+        let p = Vector2::new(-2.0, -1.0);
+        assert_eq!(alignment.correct(0, p), p);
+    }
+}
