@@ -10,15 +10,20 @@ use ssl_skills::pipeline::label_log;
 use crate::common::reference;
 use crate::it_events::{robot, truth};
 
-/// Our label for each true possession (same robot, start within 150 ms), in truth order.
-pub fn matched(name: &str) -> (Vec<serde_json::Value>, Vec<Option<PossessionLabel>>) {
-    let run = label_log(
+/// The labeller's run over a reference log with the default configuration.
+fn run_of(name: &str) -> ssl_skills::pipeline::LabelRun {
+    label_log(
         &reference(name),
         &OpenOptions::default(),
         &Config::default(),
         &mut |_, _| {},
     )
-    .expect("labels");
+    .expect("labels")
+}
+
+/// Our label for each true possession (same robot, start within 150 ms), in truth order.
+pub fn matched(name: &str) -> (Vec<serde_json::Value>, Vec<Option<PossessionLabel>>) {
+    let run = run_of(name);
     matched_of(name, &run.labels)
 }
 
@@ -115,13 +120,7 @@ const E_BANDS: [(f64, f64); 5] = [(0.0, 0.1), (0.1, 0.3), (0.3, 0.6), (0.6, 0.9)
 
 /// (passes, completed) per band of E at the kick, over every kick aimed as a pass.
 fn reliability(name: &str) -> [(usize, usize); 5] {
-    let run = label_log(
-        &reference(name),
-        &OpenOptions::default(),
-        &Config::default(),
-        &mut |_, _| {},
-    )
-    .expect("labels");
+    let run = run_of(name);
     // What δ = 0.1 selects: possessions whose E at the start sends the SDA to D-M.
     let delta = Config::default().labels.delta;
     let low: Vec<&PossessionLabel> = run

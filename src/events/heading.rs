@@ -89,49 +89,9 @@ mod tests {
     use nalgebra::Vector2;
 
     use super::*;
-    use crate::events::{Event, EventConfig, EventDetector, Kick, Possession};
-    use crate::world::{BallState, RefereeState, RobotKey, RobotState, Team, geometry::Division};
-
-    const DT: f64 = 1.0 / 60.0;
-    const A: RobotKey = RobotKey {
-        team: Team::Yellow,
-        id: 1,
-    };
-    const C: RobotKey = RobotKey {
-        team: Team::Blue,
-        id: 3,
-    };
-
-    fn robot(key: RobotKey, x: f64, y: f64) -> RobotState {
-        RobotState {
-            key,
-            pos: Vector2::new(x, y),
-            theta_rad: 0.0,
-            vel: Vector2::zeros(),
-            omega_radps: 0.0,
-            visible: true,
-        }
-    }
-
-    fn kicks(events: &[Event]) -> Vec<&Kick> {
-        events
-            .iter()
-            .filter_map(|e| match e {
-                Event::Kick(k) => Some(k),
-                _ => None,
-            })
-            .collect()
-    }
-
-    fn possessions(events: &[Event]) -> Vec<&Possession> {
-        events
-            .iter()
-            .filter_map(|e| match e {
-                Event::Possession(p) => Some(p),
-                _ => None,
-            })
-            .collect()
-    }
+    use crate::events::scenes::{A, C, DT, kicks, possessions, robot};
+    use crate::events::{EventConfig, EventDetector};
+    use crate::world::{BallState, RefereeState, geometry::Division};
 
     /// A holds the ball on its +y side and kicks it along +y at 0.5 s (4 m/s, sliding at
     /// 3 m/s²); C stands far off. The source reports heading 0 for both.
@@ -156,7 +116,7 @@ mod tests {
                 height_m: None,
                 visible: true,
             }),
-            robots: vec![robot(A, 0.0, 0.0), robot(C, 2.0, -2.0)],
+            robots: vec![robot(A, 0.0, 0.0, 0.0), robot(C, 2.0, -2.0, 0.0)],
             referee: RefereeState {
                 running: true,
                 ..RefereeState::default()
