@@ -86,12 +86,9 @@ impl HeadingWatch {
 
 #[cfg(test)]
 mod tests {
-    use nalgebra::Vector2;
-
     use super::*;
-    use crate::events::scenes::{A, C, DT, kicks, possessions, robot};
+    use crate::events::scenes::{A, C, DT, frame, kicks, possessions, robot};
     use crate::events::{EventConfig, EventDetector};
-    use crate::world::{BallState, RefereeState, geometry::Division};
 
     /// A holds the ball on its +y side and kicks it along +y at 0.5 s (4 m/s, sliding at
     /// 3 m/s²); C stands far off. The source reports heading 0 for both.
@@ -107,22 +104,12 @@ mod tests {
                 4.0 - 3.0 * tau,
             )
         };
-        Frame {
-            log_time_ns: (t * 1e9).round() as i64,
-            t_s: t,
-            ball: Some(BallState {
-                pos: Vector2::new(ball.0, ball.1),
-                vel: Vector2::new(ball.2, ball.3),
-                height_m: None,
-                visible: true,
-            }),
-            robots: vec![robot(A, 0.0, 0.0, 0.0), robot(C, 2.0, -2.0, 0.0)],
-            referee: RefereeState {
-                running: true,
-                ..RefereeState::default()
-            },
-            geometry: Division::A.geometry(),
-        }
+        frame(
+            t,
+            ball,
+            vec![robot(A, 0.0, 0.0, 0.0), robot(C, 2.0, -2.0, 0.0)],
+            true,
+        )
     }
 
     #[test]
