@@ -111,6 +111,8 @@ fn stream_frames(
     let mut messages = MessageStream::new(records);
     let mut builder = FrameBuilder::new(config.world.clone());
     let mut referee = RefereeWatch::default();
+    let mut headings = HeadingWatch::default();
+    let mut missing_headings = false;
     let mut frames = 0u64;
     let mut first_receive_ns = None;
     while let Some(message) = messages.next() {
@@ -120,6 +122,7 @@ fn stream_frames(
         builder.push(&message);
         while let Some(mut frame) = builder.pop_frame() {
             referee.frame(&mut frame);
+            missing_headings |= headings.push(&mut frame);
             on_frame(frame);
             frames += 1;
             if frames.is_multiple_of(PROGRESS_EVERY_FRAMES) {
@@ -130,6 +133,7 @@ fn stream_frames(
     builder.finish();
     while let Some(mut frame) = builder.pop_frame() {
         referee.frame(&mut frame);
+        missing_headings |= headings.push(&mut frame);
         on_frame(frame);
     }
     on_progress(messages.records().bytes_consumed(), total);
@@ -139,6 +143,11 @@ fn stream_frames(
     let world_warnings = builder.stats().warnings.into_iter();
     for warning in world_warnings.chain(referee.warning()) {
         diagnostics.warn(WarningKind::Assumption, None, warning);
+    }
+    // Frames reach the caller with headings restored (see `HeadingWatch`), warned of once.
+    if missing_headings {
+        let warning = MISSING_HEADINGS_WARNING.to_owned();
+        diagnostics.warn(WarningKind::Analysis, None, warning);
     }
     Ok(Streamed {
         diagnostics,
@@ -162,7 +171,6 @@ pub fn label_log(
     );
     let mut events = Vec::new();
     let mut teams = (String::new(), String::new());
-    let mut headings = HeadingWatch::default();
     let mut analysis = Vec::new();
     let Streamed {
         mut diagnostics,
@@ -173,10 +181,7 @@ pub fn label_log(
         config,
         on_progress,
         &mut |_| {},
-        &mut |mut frame| {
-            if headings.push(&mut frame) {
-                analysis.push(MISSING_HEADINGS_WARNING.to_owned());
-            }
+        &mut |frame| {
             detector.push(&frame, &mut events);
             if !frame.referee.yellow_name.is_empty() {
                 teams = (
@@ -268,8 +273,6 @@ pub fn detect_events(
     let mut crosscheck = RefereeCrossCheck::default();
     let mut team_possession = TeamPossession::default();
     let mut events = Vec::new();
-    let mut headings = HeadingWatch::default();
-    let mut analysis = Vec::new();
     let Streamed {
         mut diagnostics, ..
     } = stream_frames(
@@ -282,17 +285,13 @@ pub fn detect_events(
             Message::Tracker(packet) => crosscheck.push_tracker(packet, message.receive_ns),
             _ => {}
         },
-        &mut |mut frame| {
-            if headings.push(&mut frame) {
-                analysis.push(MISSING_HEADINGS_WARNING.to_owned());
-            }
+        &mut |frame| {
             team_possession.push(&frame, &config.events);
             detector.push(&frame, &mut events);
         },
     )?;
     detector.finish(&mut events);
-    analysis.extend(gap_warnings(&detector));
-    for message in analysis {
+    for message in gap_warnings(&detector) {
         diagnostics.warn(WarningKind::Analysis, None, message);
     }
     for event in &events {

@@ -16,6 +16,11 @@ impl Noise {
         let u2 = self.uniform();
         sigma * (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
     }
+    /// An N(0, σ) offset in x, then y.
+    fn offset(&mut self, sigma: f64) -> Vector2<f64> {
+        let x = self.normal(sigma);
+        Vector2::new(x, self.normal(sigma))
+    }
 }
 
 /// True ball on the two-phase model, kicked at `t_kick` from the origin along +x.
@@ -47,19 +52,24 @@ fn run(
     for t in times {
         let (pos, vel) = truth(t, kick.0, kick.1);
         if !skip(t) {
-            let z = pos + Vector2::new(noise.normal(0.002), noise.normal(0.002));
-            filter.update(BallMeasurement {
-                t,
-                pos: z,
-                near_robot: false,
-                camera: None,
-            });
+            let z = pos + noise.offset(0.002);
+            filter.update(seen(t, z));
         }
         if let Some(state) = filter.state_at(t) {
             out.push((t, state, pos, vel));
         }
     }
     out
+}
+
+/// A detection of the ball at `pos` (m) at `t` (s), away from robots, camera unknown.
+fn seen(t: f64, pos: Vector2<f64>) -> BallMeasurement {
+    BallMeasurement {
+        t,
+        pos,
+        near_robot: false,
+        camera: None,
+    }
 }
 
 fn frames(n: usize) -> impl Iterator<Item = f64> {
@@ -114,12 +124,7 @@ fn kick_seen_by_two_cameras_at_once_is_followed() {
     let mut last = None;
     for t in frames(60).flat_map(|t| [t, t + 0.0004]) {
         let (pos, vel) = truth(t, 0.5, 3.0);
-        filter.update(BallMeasurement {
-            t,
-            pos: pos + Vector2::new(noise.normal(0.002), noise.normal(0.002)),
-            near_robot: false,
-            camera: None,
-        });
+        filter.update(seen(t, pos + noise.offset(0.002)));
         last = filter.state_at(t).map(|s| (s, vel));
     }
     let (state, vel) = last.unwrap();
@@ -156,19 +161,9 @@ fn false_ball_is_rejected() {
     let mut filter = BallFilter::new(BallFilterConfig::default());
     let mut noise = Noise(5);
     for (i, t) in frames(60).enumerate() {
-        filter.update(BallMeasurement {
-            t,
-            pos: Vector2::new(noise.normal(0.002), noise.normal(0.002)),
-            near_robot: false,
-            camera: None,
-        });
+        filter.update(seen(t, noise.offset(0.002)));
         if i == 30 {
-            filter.update(BallMeasurement {
-                t,
-                pos: Vector2::new(1.5, -0.7),
-                near_robot: false,
-                camera: None,
-            });
+            filter.update(seen(t, Vector2::new(1.5, -0.7)));
         }
         let state = filter.state_at(t);
         if i > 2 {
@@ -202,19 +197,9 @@ fn a_ball_resting_outside_never_becomes_the_game_ball() {
     for t in frames(180) {
         let (pos, _) = truth(t, 0.0, 2.0);
         if !(1.0..1.2).contains(&t) {
-            filter.update(BallMeasurement {
-                t,
-                pos: pos + Vector2::new(noise.normal(0.002), noise.normal(0.002)),
-                near_robot: false,
-                camera: None,
-            });
+            filter.update(seen(t, pos + noise.offset(0.002)));
         }
-        filter.update(BallMeasurement {
-            t: t + 0.004,
-            pos: spare + Vector2::new(noise.normal(0.002), noise.normal(0.002)),
-            near_robot: false,
-            camera: None,
-        });
+        filter.update(seen(t + 0.004, spare + noise.offset(0.002)));
         if t > 0.1 {
             let state = filter.state_at(t + 0.004).unwrap();
             assert!((state.pos - pos).norm() < 0.05, "at {t}: {:?}", state.pos);
@@ -235,19 +220,9 @@ fn a_spare_ball_outside_is_not_taken_while_the_game_ball_is_out_elsewhere() {
     let spare = Vector2::new(5.43, -4.73);
     for (i, t) in frames(300).enumerate() {
         if i % 60 < 48 {
-            filter.update(BallMeasurement {
-                t,
-                pos: real + Vector2::new(noise.normal(0.002), noise.normal(0.002)),
-                near_robot: false,
-                camera: None,
-            });
+            filter.update(seen(t, real + noise.offset(0.002)));
         }
-        filter.update(BallMeasurement {
-            t: t + 0.004,
-            pos: spare + Vector2::new(noise.normal(0.002), noise.normal(0.002)),
-            near_robot: false,
-            camera: None,
-        });
+        filter.update(seen(t + 0.004, spare + noise.offset(0.002)));
         if i > 12 {
             let state = filter.state_at(t + 0.004).unwrap();
             assert!((state.pos - real).norm() < 0.05, "at {t}: {:?}", state.pos);
@@ -266,20 +241,10 @@ fn the_filter_returns_to_the_real_ball_at_once() {
     let real = Vector2::new(0.0, 0.0);
     let mut first_real = None;
     for (i, t) in frames(120).enumerate() {
-        filter.update(BallMeasurement {
-            t,
-            pos: spare,
-            near_robot: false,
-            camera: None,
-        });
+        filter.update(seen(t, spare));
         if i >= 60 {
             first_real.get_or_insert(t);
-            filter.update(BallMeasurement {
-                t: t + 0.004,
-                pos: real,
-                near_robot: false,
-                camera: None,
-            });
+            filter.update(seen(t + 0.004, real));
         }
         if i < 2 {
             continue;
@@ -304,12 +269,7 @@ fn the_real_ball_leaving_the_field_is_followed() {
     for t in frames(90) {
         let pos = Vector2::new(5.5, 0.0) + truth(t, 0.0, 2.0).0;
         outside += usize::from(division_a().outside(pos));
-        filter.update(BallMeasurement {
-            t,
-            pos,
-            near_robot: false,
-            camera: None,
-        });
+        filter.update(seen(t, pos));
         if t < 0.02 {
             continue;
         }
@@ -323,12 +283,7 @@ fn the_real_ball_leaving_the_field_is_followed() {
 fn lost_after_max_coast() {
     let mut filter = BallFilter::new(BallFilterConfig::default());
     for t in frames(10) {
-        filter.update(BallMeasurement {
-            t,
-            pos: Vector2::zeros(),
-            near_robot: false,
-            camera: None,
-        });
+        filter.update(seen(t, Vector2::zeros()));
     }
     assert!(filter.state_at(0.5).is_some());
     assert!(filter.state_at(1.0).is_none());
@@ -379,7 +334,7 @@ fn a_chip_seen_by_two_cameras_is_flown_in_3d_without_extra_restarts() {
             let seen = c + (ground - c) * (camera.z / (camera.z - z));
             filter.update(BallMeasurement {
                 t: t_cam,
-                pos: seen + Vector2::new(noise.normal(0.002), noise.normal(0.002)),
+                pos: seen + noise.offset(0.002),
                 near_robot: false,
                 camera: Some(*camera),
             });
@@ -426,7 +381,7 @@ fn a_flat_kick_stays_on_the_ground() {
             let (pos, _) = truth(t_cam, 0.5, 5.0);
             filter.update(BallMeasurement {
                 t: t_cam,
-                pos: pos + Vector2::new(noise.normal(0.002), noise.normal(0.002)),
+                pos: pos + noise.offset(0.002),
                 near_robot: false,
                 camera: Some(*camera),
             });
