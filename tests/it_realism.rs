@@ -144,7 +144,6 @@ fn tracker_pass_outcomes_on_realism_11v11() {
 }
 
 #[test]
-#[ignore = "measured precision 0.918 and recall 0.918 (45 of 49) against target 0.95: two steals in pushing contests are dated when the possessor loses its hold, 0.17-0.19 s after the truth dates them (the challenger first holding too); each costs two possessions"]
 fn tracker_possessions_on_realism_11v11() {
     check_possessions(&scores(SourceChoice::Tracker));
 }
@@ -172,7 +171,6 @@ fn vision_pass_outcomes_on_realism_11v11() {
 }
 
 #[test]
-#[ignore = "measured precision 0.898 and recall 0.898 (44 of 49) against target 0.95: the two late-dated steals of the tracker path and the missed kick-off pass"]
 fn vision_possessions_on_realism_11v11() {
     check_possessions(&scores(SourceChoice::Vision));
 }

@@ -17,7 +17,8 @@ pub struct EventConfig {
     pub dribbler_half_width_m: f64,
     /// A robot gains the ball when the ball, on its dribbler, is within robot radius + ball
     /// radius + this margin (m) of its centre: the ball touches the robot's front. Default
-    /// 0.005 (ER-Force `hasBall`: vision position error 5 mm).
+    /// 0.005 (ER-Force `hasBall`: vision position error 5 mm). A possessor whose gap passes
+    /// it while a challenger holds the ball has let go from then (`events/possession.rs`).
     pub hold_gain_margin_m: f64,
     /// ... and keeps it while it stays within robot radius + ball radius + this (m). Default
     /// 0.03 (ER-Force `ballowner` hysteresis 0.03 m).

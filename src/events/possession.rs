@@ -4,7 +4,11 @@
 //! it) and loses it to a robot that holds it while the possessor does not, or that holds it
 //! clearly better for [`EventConfig::steal_hold_s`] while both touch it (a contest: the paper's
 //! definition of a steal, §4.2); the take then dates from when the challenger's hold began.
-//! The first possession after a restart command starts at the command.
+//! A possessor that lets go of the ball while a challenger holds it loses it from the moment
+//! its own front stopped touching the ball (not from when it left the wider keep margin,
+//! which rides out noise only while nobody else holds the ball), or from the challenger's
+//! first hold if that came later. The first possession after a restart command starts at the
+//! command.
 
 use super::config::EventConfig;
 use super::contact::Contact;
@@ -27,6 +31,12 @@ pub struct PossessionTracker {
     /// A robot holding the ball clearly better than the possessor, which still holds it too,
     /// and since when.
     challenger: Option<(RobotKey, Moment)>,
+    /// Since when the possessor's front has not touched the ball (gap beyond
+    /// [`EventConfig::hold_gain_margin_m`]); `None` while it touches.
+    released: Option<Moment>,
+    /// The robot other than the possessor holding the ball best (within the gain margin),
+    /// and since when it has held it without a break.
+    rival: Option<(RobotKey, Moment)>,
 }
 
 impl PossessionTracker {
@@ -81,6 +91,8 @@ impl PossessionTracker {
             _ => (at, start),
         };
         self.open = Some(OpenPossession { robot, start, from });
+        self.released = None;
+        self.rival = None;
     }
 
     /// `kicker` kicked at `at` (kick number `index`): whoever had the ball loses it to the
@@ -135,14 +147,29 @@ impl PossessionTracker {
             .iter()
             .find(|c| c.robot == holder && c.holds_to_keep)
             .copied();
-        let better = gaining(Some(holder)).filter(|other| match own {
+        self.released = match own {
+            Some(own) if own.holds_to_gain => None,
+            _ => self.released.or(Some(at)),
+        };
+        let rival = gaining(Some(holder));
+        self.rival = rival.map(|other| match self.rival {
+            Some((robot, since)) if robot == other.robot => (robot, since),
+            _ => (other.robot, at),
+        });
+        let better = rival.filter(|other| match own {
             None => true,
             Some(own) => other.dribbler_gap_m + config.takeover_margin_m < own.dribbler_gap_m,
         });
-        // While the possessor still holds the ball, a better hold is a contest until it has
-        // lasted `steal_hold_s`; then the take dates from the challenger's first better hold.
+        // A possessor that lost its hold while the challenger holds the ball lost it when its
+        // front stopped touching the ball, or when the challenger's hold began if later. While
+        // the possessor still holds the ball, a better hold is a contest until it has lasted
+        // `steal_hold_s`; then the take dates from the challenger's first better hold.
         let takeover = match (better, own) {
-            (Some(other), None) => Some((other.robot, at)),
+            (Some(other), None) => {
+                let held_since = self.rival.map_or(at, |(_, since)| since);
+                let let_go = self.released.unwrap_or(at);
+                Some((other.robot, later(let_go, held_since)))
+            }
             (Some(other), Some(_)) => {
                 let since = match self.challenger {
                     Some((robot, since)) if robot == other.robot => since,
@@ -177,6 +204,11 @@ impl PossessionTracker {
     }
 }
 
+/// The later of two moments.
+fn later(a: Moment, b: Moment) -> Moment {
+    if b.t_s > a.t_s { b } else { a }
+}
+
 #[cfg(test)]
 mod tests {
     use nalgebra::Vector2;
@@ -208,9 +240,11 @@ mod tests {
             (p[0].robot, p[0].end, p[0].taken_by),
             (A, PossessionEnd::Stolen, Some(C))
         );
-        // A keeps the ball while both hold it equally, loses it once it backs off beyond its keep
-        // margin (0.03 m at 0.5 m/s: 60 ms after 1.0 s).
-        assert!(p[0].t_end_s > 1.0 && p[0].t_end_s < 1.1, "{}", p[0].t_end_s);
+        // A keeps the ball while both hold it equally and loses it when its front stops
+        // touching the ball: backing off at 0.5 m/s, the gap passes the 5 mm gain margin
+        // within the first frame (8.3 mm at 1.0167 s), though A leaves its 30 mm keep margin
+        // only at 1.0667 s.
+        assert!((p[0].t_end_s - (1.0 + DT)).abs() < 1e-6, "{}", p[0].t_end_s);
         assert_eq!(
             (p[1].robot, p[1].start, p[1].end),
             (C, PossessionStart::Stolen, PossessionEnd::Stopped)
@@ -261,6 +295,62 @@ mod tests {
             "{}",
             p[1].t_start_s
         );
+    }
+
+    #[test]
+    fn a_pushing_contest_ends_when_the_challenger_pulls_the_ball_away() {
+        // A holds the ball at (0.1115, 0) facing +x. From 0.5 s opponent C presses into it from
+        // 60° to the side, the ball on both dribblers (centre distance 0.193 m, both gaps 0):
+        // a contest, shorter than a steal. At 1.0 s C backs away along its own axis at 0.5 m/s
+        // with the ball on its dribbler; A stays. The ball, s = 0.5 (t − 1) along (cos 60°,
+        // sin 60°), is |ball − A| = √(0.1115² + 0.1115 s + s²) from A: gap 4.4 mm at 1.0167 s,
+        // 9.2 mm at 1.0333 s (past the 5 mm gain margin: A's front no longer touches it), and
+        // past the 30 mm keep margin only at 1.1 s (s = 0.05: 31.7 mm). The steal dates from
+        // 1.0333 s.
+        let (sin, cos) = 60f64.to_radians().sin_cos();
+        let events = run(1.6, |t| {
+            let s = 0.5 * (t - 1.0).max(0.0);
+            let moving = t > 1.0;
+            let ball = (0.1115 + s * cos, s * sin);
+            let mut c = if t < 0.5 {
+                robot(C, 0.6, 0.6, std::f64::consts::PI)
+            } else {
+                robot(
+                    C,
+                    ball.0 + 0.1115 * cos,
+                    ball.1 + 0.1115 * sin,
+                    (240f64).to_radians(),
+                )
+            };
+            if moving {
+                c.vel = Vector2::new(0.5 * cos, 0.5 * sin);
+            }
+            let (vx, vy) = if moving {
+                (0.5 * cos, 0.5 * sin)
+            } else {
+                (0.0, 0.0)
+            };
+            frame(
+                t,
+                (ball.0, ball.1, vx, vy),
+                vec![robot(A, 0.0, 0.0, 0.0), c],
+                true,
+            )
+        });
+        assert!(kicks(&events).is_empty());
+        let p = possessions(&events);
+        assert_eq!(p.len(), 2, "{p:?}");
+        assert_eq!(
+            (p[0].robot, p[0].end, p[0].taken_by),
+            (A, PossessionEnd::Stolen, Some(C))
+        );
+        assert!(
+            (p[0].t_end_s - (1.0 + 2.0 * DT)).abs() < 1e-6,
+            "{}",
+            p[0].t_end_s
+        );
+        assert_eq!((p[1].robot, p[1].start), (C, PossessionStart::Stolen));
+        assert_eq!(p[1].t_start_s, p[0].t_end_s);
     }
 
     #[test]
