@@ -19,12 +19,14 @@ pub fn episode_specs(
     seed: u64,
 ) -> Vec<EpisodeSpec> {
     let mut specs = Vec::with_capacity(cells.len() * approaches.len() * episodes as usize);
-    for (c, cell) in cells.iter().enumerate() {
+    for cell in cells {
         for &approach in approaches {
             for index in 0..episodes {
                 // The cell and the index, not the approach, pick the seed: every approach
-                // meets the same start poses and noise draws (paired comparison).
-                let seed = mix(mix(mix(seed) ^ c as u64) ^ u64::from(index));
+                // meets the same start poses and noise draws (paired comparison). The cell by
+                // its identity, not its place in `cells`, so that a cell's episodes do not
+                // depend on which other cells run.
+                let seed = mix(mix(mix(seed) ^ cell.seed_key()) ^ u64::from(index));
                 specs.push(EpisodeSpec {
                     cell: *cell,
                     approach,
@@ -142,6 +144,30 @@ mod tests {
         assert_ne!(specs[0].seed, specs[1].seed);
         assert_ne!(specs[0].seed, specs[20].seed, "another cell, another seed");
         assert_eq!(specs, episode_specs(&cells, &Approach::ALL, 5, 42));
+    }
+
+    #[test]
+    fn a_cell_meets_the_same_episodes_whatever_runs_beside_it() {
+        // EXP2's Clear ball 690 mm cell, run alone, with its experiment, and after every
+        // cell of EXP1 and EXP2: the same seeds (it used to take its seed from its place in
+        // the list, so `--opponent clear-ball` ran other episodes than `all`).
+        let exp2 = cells(Experiment::Exp2);
+        let mut all = cells(Experiment::Exp1);
+        all.extend(exp2.iter().copied());
+        let seeds = |list: &[Cell]| {
+            episode_specs(list, &[Approach::DribblingRotate], 3, 1)
+                .into_iter()
+                .filter(|s| s.cell == exp2[2])
+                .map(|s| s.seed)
+                .collect::<Vec<_>>()
+        };
+        let alone = seeds(&exp2[2..]);
+        assert_eq!(alone.len(), 3);
+        assert_eq!(alone, seeds(&exp2));
+        assert_eq!(alone, seeds(&all));
+        // Cells that differ in one field only get different seeds.
+        let keys: std::collections::BTreeSet<u64> = all.iter().map(Cell::seed_key).collect();
+        assert_eq!(keys.len(), all.len());
     }
 
     #[test]

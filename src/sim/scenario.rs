@@ -145,6 +145,16 @@ pub struct Cell {
     pub d_t_m: f64,
 }
 
+impl Cell {
+    /// The cell's identity as a number (experiment, opponent, d_T in mm), from which its
+    /// episodes are seeded: the same cell meets the same episodes whichever cells run beside
+    /// it (`simulate exp2 --opponent clear-ball` and `simulate all` agree on every shared cell).
+    pub fn seed_key(&self) -> u64 {
+        let mm = (self.d_t_m * 1000.0).round() as u64;
+        ((self.experiment as u64) << 40) | ((self.opponent as u64) << 32) | mm
+    }
+}
+
 /// The paper's count for a cell and approach: (successes, episodes). Tables 2 and 3 ran 100
 /// simulated episodes, Table 4 ten real-robot ones; the paper has no SDA row.
 pub fn paper_figure(cell: &Cell, approach: Approach) -> Option<(u32, u32)> {
