@@ -9,7 +9,13 @@
 //!   opponent decides, as in TIGERs' `PassInterceptionMovingRobotRater` (min over opponents)
 //!   and Thunderbots' `ratePassEnemyRisk` (1 − the largest risk) — where margin is the time by
 //!   which the ball beats the opponent to the best point of the path (the opponent reacts, then
-//!   accelerates from rest; the ball follows the two-phase model) and σ a logistic of width
+//!   accelerates from rest; the ball follows the two-phase model). For a pass, the path ends
+//!   where the receiver (standing at the target, moved by the same model as the opponents)
+//!   can first meet the ball: an interception is an opponent reaching the ball *before the
+//!   receiver does* (a pass fails when "intercepted", i.e. an opponent gets the ball first:
+//!   2019 SSL log-labelling rules), so a marker no closer to the ball's path than the receiver
+//!   is an even race, not a certain interception. A shot has no receiver: its path runs to the
+//!   goal line. σ is a logistic of width
 //!   `intercept_margin_width_s` (Thunderbots `ratePass`). The margin is clamped to ± that
 //!   width, so the factor stays in [σ(−w), σ(w)] = [3.4e-4, 0.99966]: the opponent model
 //!   (instant reaction, straight-line full acceleration) resolves nothing beyond a logistic
@@ -55,7 +61,15 @@ pub fn evaluate_pass(world: &Frame, from: RobotKey, to: Vector2<f64>, config: &L
     };
     let side = Vector2::new(-direction.y, direction.x) * radius;
     let open = open_fraction(world, from, start, to - side, to + side);
-    let intercept = no_interception(world, from, start, to, config.pass_speed_mps, config);
+    let intercept = no_interception(
+        world,
+        from,
+        start,
+        to,
+        Receiver::AtTarget,
+        config.pass_speed_mps,
+        config,
+    );
     open * intercept * distance_factor((to - start).norm(), config)
 }
 
@@ -71,7 +85,15 @@ pub fn evaluate_shot(world: &Frame, from: RobotKey, goal_sign: f64, config: &Lab
     let open_angle = open_angle(world, from, start, a, b);
     let open = (open_angle / config.open_angle_full_rad).min(1.0);
     let centre = Vector2::new(x, 0.0);
-    let intercept = no_interception(world, from, start, centre, config.shot_speed_mps, config);
+    let intercept = no_interception(
+        world,
+        from,
+        start,
+        centre,
+        Receiver::None,
+        config.shot_speed_mps,
+        config,
+    );
     open * intercept * distance_factor((centre - start).norm(), config)
 }
 
@@ -147,13 +169,24 @@ fn open_angle_unblocked(start: Vector2<f64>, a: Vector2<f64>, b: Vector2<f64>) -
     u.angle(&v)
 }
 
-/// The probability that no opponent reaches the path `start`–`to` before the ball: that the
-/// most dangerous one does not (see the module documentation).
+/// Who meets the ball at the end of its path.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Receiver {
+    /// A pass: a teammate stands at the target and goes for the ball as it comes.
+    AtTarget,
+    /// A shot: nobody; the path runs to the goal line.
+    None,
+}
+
+/// The probability that no opponent reaches the path `start`–`to` before the ball (and, for a
+/// pass, before the receiver): that the most dangerous one does not (see the module
+/// documentation).
 fn no_interception(
     world: &Frame,
     from: RobotKey,
     start: Vector2<f64>,
     to: Vector2<f64>,
+    receiver: Receiver,
     speed: f64,
     config: &LabelConfig,
 ) -> f64 {
@@ -161,16 +194,21 @@ fn no_interception(
     let Some(direction) = (to - start).try_normalize(1e-9) else {
         return 1.0;
     };
-    let path = Path {
+    let steps = (length / PATH_STEP_M).ceil().max(1.0) as usize;
+    let mut path = Path {
         start,
         direction,
         length,
-        steps: (length / PATH_STEP_M).ceil().max(1.0) as usize,
+        steps,
+        last: steps,
         speed,
         reach: world.geometry.max_robot_radius_m + world.geometry.ball_radius_m,
         model: &world.geometry.ball_model,
         config,
     };
+    if receiver == Receiver::AtTarget {
+        path = path.until_caught_at(to);
+    }
     world
         .team(from.team.opponent())
         .map(|opponent| {
@@ -196,6 +234,8 @@ struct Path<'a> {
     direction: Vector2<f64>,
     length: f64,
     steps: usize,
+    /// The last sample searched: `steps`, or the receiver's catch.
+    last: usize,
     speed: f64,
     reach: f64,
     model: &'a BallModel,
@@ -217,6 +257,32 @@ impl Path<'_> {
             )
     }
 
+    /// The path searched only up to the first sample where a robot standing at `at` (the end of the path)
+    /// meets the ball no later than it arrives: the receiver's catch. Robot time falls and
+    /// ball time grows along the path, so the samples where the robot is in time form a tail
+    /// and a bisection finds its first one. A robot already within reach of a sample needs no
+    /// reaction there (it is standing where the ball comes), so the catch is at most `reach`
+    /// before the end. The samples kept are those of the full path, so the opponents' margins
+    /// on them are unchanged.
+    fn until_caught_at(self, at: Vector2<f64>) -> Self {
+        let in_time = |i: usize| {
+            let s = self.distance_at(i);
+            let distance = (at - (self.start + self.direction * s)).norm();
+            distance <= self.reach
+                || self.robot_s(distance) <= ball_travel_s(self.model, self.speed, s)
+        };
+        let (mut lo, mut hi) = (0, self.last);
+        while lo < hi {
+            let mid = (lo + hi) / 2;
+            if in_time(mid) {
+                hi = mid;
+            } else {
+                lo = mid + 1;
+            }
+        }
+        Path { last: lo, ..self }
+    }
+
     /// Robot time minus ball time at sample `i`.
     fn margin_at(&self, opponent: Vector2<f64>, i: usize) -> f64 {
         let s = self.distance_at(i);
@@ -235,9 +301,9 @@ impl Path<'_> {
     fn min_margin(&self, opponent: Vector2<f64>) -> f64 {
         let along = (opponent - self.start).dot(&self.direction);
         let nearest = (along.clamp(0.0, self.length) / self.length * self.steps as f64).round();
-        let mut best = self.margin_at(opponent, (nearest as usize).min(self.steps));
-        for first in (0..=self.steps).step_by(BLOCK_SAMPLES) {
-            let last = (first + BLOCK_SAMPLES - 1).min(self.steps);
+        let mut best = self.margin_at(opponent, (nearest as usize).min(self.last));
+        for first in (0..=self.last).step_by(BLOCK_SAMPLES) {
+            let last = (first + BLOCK_SAMPLES - 1).min(self.last);
             let (s0, s1) = (self.distance_at(first), self.distance_at(last));
             let foot = along.clamp(s0, s1);
             let to_block = (opponent - (self.start + self.direction * foot)).norm();
@@ -367,17 +433,19 @@ mod tests {
         };
         for case in 0..4000 {
             let (start, to, opponent) = (point(&mut rng), point(&mut rng), point(&mut rng));
-            let length = (to - start).norm();
+            let length: f64 = (to - start).norm();
             let speed = if case % 2 == 0 {
                 config.pass_speed_mps
             } else {
                 config.shot_speed_mps
             };
+            let steps = (length / PATH_STEP_M).ceil().max(1.0) as usize;
             let path = Path {
                 start,
                 direction: (to - start) / length,
                 length,
-                steps: (length / PATH_STEP_M).ceil().max(1.0) as usize,
+                steps,
+                last: steps,
                 speed,
                 reach: geometry.max_robot_radius_m + geometry.ball_radius_m,
                 model: &geometry.ball_model,
@@ -429,5 +497,64 @@ mod tests {
         );
         assert!(e1 > 0.5 && e1 < 0.99, "{e1}");
         assert!((e1 - e2).abs() < 1e-12, "{e1} {e2}");
+    }
+
+    /// The no-interception factor of a 4 m pass along +x from the ball at (0.11, 0) to a
+    /// receiver at (4.11, 0), with one opponent at `marker`.
+    fn pass_factor(marker: (f64, f64)) -> f64 {
+        let config = LabelConfig::default();
+        let w = world(vec![
+            robot(Team::Yellow, 1, 0.0, 0.0),
+            robot(Team::Yellow, 2, 4.11, 0.0),
+            robot(Team::Blue, 5, marker.0, marker.1),
+        ]);
+        let (start, to) = (Vector2::new(0.11, 0.0), Vector2::new(4.11, 0.0));
+        let speed = config.pass_speed_mps;
+        no_interception(&w, PASSER, start, to, Receiver::AtTarget, speed, &config)
+    }
+
+    #[test]
+    fn a_marker_level_with_the_receiver_is_an_even_race() {
+        // An opponent where the receiver stands is, by the model, the receiver's twin: on every
+        // sample before the receiver's catch the receiver is too late, so the twin is too (its
+        // margin there is positive), and at the catch both are in time (margin ≤ 0). The
+        // margin is within one sample of 0: 0.05 m of ball travel (< 0.02 s at the ball's
+        // ≥ 2.6 m/s over this path) or of robot travel (< 0.05 s at ≥ 1 m/s after the
+        // reaction), so σ = 1/(1 + e^(8·margin)) ∈ [σ(−0.05), 0.5] = [0.40, 0.5].
+        let twin = pass_factor((4.11, 0.0));
+        assert!((0.40..=0.5).contains(&twin), "{twin}");
+        // The shot's model (no receiver) rates the same opponent as a certain interception:
+        // it reaches the end of the path about 0.8 s before the ball. That was the pass
+        // model before the receiver raced.
+        let config = LabelConfig::default();
+        let w = world(vec![
+            robot(Team::Yellow, 1, 0.0, 0.0),
+            robot(Team::Blue, 5, 4.11, 0.0),
+        ]);
+        let (start, to) = (Vector2::new(0.11, 0.0), Vector2::new(4.11, 0.0));
+        let speed = config.pass_speed_mps;
+        let unraced = no_interception(&w, PASSER, start, to, Receiver::None, speed, &config);
+        assert!(unraced < 0.01, "{unraced}");
+    }
+
+    #[test]
+    fn a_marker_behind_the_receiver_loses_the_race_and_one_in_front_wins_it() {
+        // 0.5 m behind the receiver on the line: it is 0.5 m further from every point the
+        // receiver can meet the ball at, so it arrives after the receiver, and after the
+        // ball (margin > 0, factor > 0.5). 0.5 m in front: it meets the ball first.
+        let behind = pass_factor((4.61, 0.0));
+        let in_front = pass_factor((3.61, 0.0));
+        let twin = pass_factor((4.11, 0.0));
+        assert!(behind > 0.5, "{behind}");
+        assert!(in_front < 0.5, "{in_front}");
+        assert!(
+            behind > twin && twin > in_front,
+            "{behind} {twin} {in_front}"
+        );
+        // Beside the receiver at 0.3 m (a tight marker off the line): it is at least as far
+        // as the receiver from every point of the path, so its margin is nowhere below the
+        // twin's.
+        let beside = pass_factor((4.11, 0.3));
+        assert!(beside > twin - 1e-9 && beside > 0.4, "{beside} {twin}");
     }
 }
