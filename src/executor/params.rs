@@ -299,6 +299,13 @@ pub struct PlannerParams {
     /// Clearance (m) added to the sum of the two robots' radii around every obstacle. Default
     /// 0.02 (the rules' robot radius is a maximum; 2 cm covers vision noise of a few mm).
     pub clearance_m: f64,
+    /// A kept path is given up once the goal has moved more than this (m) from its end.
+    /// Default 0.025 (RoboJackets `planning_params.cpp`: replan when the target moved
+    /// > 0.025 m).
+    pub replan_goal_moved_m: f64,
+    /// ... or once the robot is more than this (m) off it. Default 0.1 (RoboJackets: replan
+    /// when the robot is > 0.1 m off the path).
+    pub replan_off_path_m: f64,
     /// Seed of the planner's random numbers.
     pub seed: u64,
 }
@@ -312,6 +319,8 @@ impl Default for PlannerParams {
             goal_bias: 0.1,
             waypoint_bias: 0.6,
             clearance_m: 0.02,
+            replan_goal_moved_m: 0.025,
+            replan_off_path_m: 0.1,
             seed: 0x5eed_5eed,
         }
     }

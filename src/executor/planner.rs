@@ -31,14 +31,7 @@ impl Obstacle {
 
     /// Whether the segment `a`–`b` passes through the disc.
     fn hits(&self, a: Vector2<f64>, b: Vector2<f64>) -> bool {
-        let ab = b - a;
-        let len2 = ab.norm_squared();
-        let t = if len2 > 0.0 {
-            ((self.centre - a).dot(&ab) / len2).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        self.contains(a + ab * t)
+        self.contains(closest_on_segment(self.centre, a, b))
     }
 }
 
@@ -126,6 +119,8 @@ pub struct Planner {
     cache: Vec<Vector2<f64>>,
     path: Vec<Vector2<f64>>,
     scratch: Vec<Vector2<f64>>,
+    /// What the last plan found and the goal it was asked for, while its path is in `path`.
+    last: Option<(PlanInfo, Vector2<f64>)>,
 }
 
 /// Directions tried, and rings searched, when looking for a free point near a blocked one.
@@ -142,6 +137,7 @@ impl Planner {
             cache: Vec::with_capacity(params.cache_size),
             path: Vec::with_capacity(capacity),
             scratch: Vec::with_capacity(capacity),
+            last: None,
         }
     }
 
@@ -202,14 +198,80 @@ impl Planner {
             reached
         };
         self.remember();
-        (
-            &self.path,
-            PlanInfo {
-                reached,
-                escaped,
-                goal_moved,
-            },
-        )
+        let info = PlanInfo {
+            reached,
+            escaped,
+            goal_moved,
+        };
+        self.last = Some((info, goal));
+        (&self.path, info)
+    }
+
+    /// Like [`Self::plan`], but keeps following the last path while it still serves
+    /// (RoboJackets' replanner, `planning_params.cpp`): it reached its goal, the goal asked for
+    /// has moved no more than `replan_goal_moved_m` since, the robot is within
+    /// `replan_off_path_m` of one of its segments, and what is left of it from the robot on
+    /// is free of `obstacles`. The kept path then runs from `start` through the rest of the old
+    /// one to `goal` (or, when the goal lay in an obstacle, to the free point the plan moved it
+    /// to: a receiver's spot is inside the receiver's own obstacle). A random tree grown anew every frame can pass an obstacle on one side in
+    /// one frame and on the other in the next, so a robot that replans every frame need not
+    /// commit to either; a kept path commits it to one until it stops serving.
+    pub fn follow(
+        &mut self,
+        start: Vector2<f64>,
+        goal: Vector2<f64>,
+        obstacles: &[Obstacle],
+        bounds: Bounds,
+    ) -> (&[Vector2<f64>], PlanInfo) {
+        if let Some((info, asked)) = self.last
+            && info.reached
+            && (goal - asked).norm() <= self.params.replan_goal_moved_m
+            && self.keep(start, (!info.goal_moved).then_some(goal), obstacles)
+        {
+            return (&self.path, info);
+        }
+        self.plan(start, goal, obstacles, bounds)
+    }
+
+    /// Rewrites the last path to run from `start` on, ending at `goal` if given (else where it
+    /// ended), if it still serves (see [`Self::follow`]).
+    fn keep(
+        &mut self,
+        start: Vector2<f64>,
+        goal: Option<Vector2<f64>>,
+        obstacles: &[Obstacle],
+    ) -> bool {
+        let n = self.path.len();
+        if n < 2 {
+            return false;
+        }
+        let goal = goal.unwrap_or(self.path[n - 1]);
+        let Some((segment, off)) = (0..n - 1)
+            .map(|i| {
+                (
+                    i,
+                    distance_to_segment(start, self.path[i], self.path[i + 1]),
+                )
+            })
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+        else {
+            return false;
+        };
+        if off > self.params.replan_off_path_m {
+            return false;
+        }
+        let rest = &self.path[segment + 1..n - 1];
+        let mut from = start;
+        for &p in rest.iter().chain(std::iter::once(&goal)) {
+            if !segment_free(from, p, obstacles) {
+                return false;
+            }
+            from = p;
+        }
+        self.path[n - 1] = goal;
+        self.path.drain(..=segment);
+        self.path.insert(0, start);
+        true
     }
 
     /// Grows the tree from `from` toward `to`; appends the branch to the node nearest `to`
@@ -321,6 +383,23 @@ fn blocked(p: Vector2<f64>, obstacles: &[Obstacle]) -> bool {
     obstacles.iter().any(|o| o.contains(p))
 }
 
+/// The point of the segment `a`–`b` nearest `p`.
+fn closest_on_segment(p: Vector2<f64>, a: Vector2<f64>, b: Vector2<f64>) -> Vector2<f64> {
+    let ab = b - a;
+    let len2 = ab.norm_squared();
+    let t = if len2 > 0.0 {
+        ((p - a).dot(&ab) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    a + ab * t
+}
+
+/// The distance from `p` to the segment `a`–`b`.
+fn distance_to_segment(p: Vector2<f64>, a: Vector2<f64>, b: Vector2<f64>) -> f64 {
+    (closest_on_segment(p, a, b) - p).norm()
+}
+
 /// Whether the segment `a`–`b` misses every obstacle.
 pub fn segment_free(a: Vector2<f64>, b: Vector2<f64>, obstacles: &[Obstacle]) -> bool {
     !obstacles.iter().any(|o| o.hits(a, b))
@@ -429,6 +508,75 @@ mod tests {
         // A 6 m wall with one 0.2 m gap is a narrow-passage case that 400 nodes do not always
         // solve (an RRT is only probabilistically complete); most plans must.
         assert!(reached >= 40, "{reached}/50 reached");
+    }
+
+    #[test]
+    fn a_path_that_still_serves_is_kept_and_one_that_does_not_is_replanned() {
+        // One obstacle between start and goal: the plan passes it on one side. Moving 0.05 m
+        // along the path, with the goal moved 0.02 m, keeps that path (same waypoints after
+        // the start, ending at the new goal); a goal moved 0.05 m, a robot 0.15 m off the
+        // path, or an obstacle put on what is left of it makes a new plan.
+        let obstacles = vec![disc(0.0, 0.0)];
+        let (start, goal) = (v(-1.0, 0.0), v(1.0, 0.0));
+        let mut planner = Planner::new(PlannerParams::default());
+        let (first, info) = planner.follow(start, goal, &obstacles, bounds());
+        assert!(info.reached);
+        let first = first.to_vec();
+        assert!(first.len() >= 3, "{first:?}");
+        let along = first[0] + (first[1] - first[0]).normalize() * 0.05;
+        let nudged = goal + v(0.0, 0.02);
+        let (kept, _) = planner.follow(along, nudged, &obstacles, bounds());
+        assert_eq!(kept[0], along);
+        assert_eq!(&kept[1..kept.len() - 1], &first[1..first.len() - 1]);
+        assert_eq!(*kept.last().unwrap(), nudged);
+        let kept = kept.to_vec();
+
+        // The goal moved 0.05 m (> 0.025 m): a new plan, from the planner's next random draws.
+        let mut moved = planner.clone();
+        let fresh = moved
+            .plan(along, goal + v(0.0, 0.05), &obstacles, bounds())
+            .0
+            .to_vec();
+        let mut followed = planner.clone();
+        let (path, _) = followed.follow(along, goal + v(0.0, 0.05), &obstacles, bounds());
+        assert_eq!(path, &fresh[..]);
+
+        // 0.15 m off the path (> 0.1 m): a new plan.
+        let d = (first[1] - first[0]).normalize();
+        let off = along + v(-d.y, d.x) * 0.15;
+        let mut moved = planner.clone();
+        let fresh = moved.plan(off, nudged, &obstacles, bounds()).0.to_vec();
+        let mut followed = planner.clone();
+        assert_eq!(
+            followed.follow(off, nudged, &obstacles, bounds()).0,
+            &fresh[..]
+        );
+
+        // An obstacle on the rest of the path: a new plan, and it is free of it.
+        let mid = (kept[1] + kept[2]) / 2.0;
+        let blocked_now = vec![disc(0.0, 0.0), disc(mid.x, mid.y)];
+        let (path, _) = planner.follow(along, nudged, &blocked_now, bounds());
+        assert_ne!(path, &kept[..]);
+        assert_free(path, &blocked_now, 0);
+    }
+
+    #[test]
+    fn a_path_to_a_goal_inside_an_obstacle_is_kept_to_its_moved_end() {
+        // The goal is a receiver's spot, inside the receiver's own disc: the plan ends at the
+        // nearest free point. Asked again for the same goal from a little further along, the
+        // planner keeps that path and its moved end rather than planning anew.
+        let obstacles = vec![disc(0.0, 0.0), disc(1.0, 0.0)];
+        let (start, goal) = (v(-1.0, 0.0), v(1.0, 0.0));
+        let mut planner = Planner::new(PlannerParams::default());
+        let (first, info) = planner.follow(start, goal, &obstacles, bounds());
+        assert!(info.reached && info.goal_moved);
+        let first = first.to_vec();
+        let end = *first.last().unwrap();
+        assert!((end - goal).norm() >= 0.2 - 1e-9, "{end:?}");
+        let along = first[0] + (first[1] - first[0]).normalize() * 0.05;
+        let (kept, _) = planner.follow(along, goal, &obstacles, bounds());
+        assert_eq!(kept[0], along);
+        assert_eq!(&kept[1..], &first[1..]);
     }
 
     #[test]

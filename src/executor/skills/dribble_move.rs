@@ -103,7 +103,7 @@ impl DribbleMove {
                 Progress::Failed(Failure::DribbleLimit),
             );
         }
-        let (path, info) = planner.plan(s.me.pos, s.target, s.obstacles, s.bounds);
+        let (path, info) = planner.follow(s.me.pos, s.target, s.obstacles, s.bounds);
         if info.reached {
             self.unreachable_since_s = None;
         } else if s.now_s - *self.unreachable_since_s.get_or_insert(s.now_s) > p.control.blocked_s {
