@@ -180,7 +180,7 @@ fn successes(
 }
 
 #[test]
-#[ignore = "the finding does not show yet (docs/simulator.md, Results): at 20 paired episodes, seed 1, Drive to ball A-D/D-R/D-M 0/0/1 at 260 mm, 0/0/1 at 360, 0/0/1 at 460, 0/2/2 at 860 (12 against D-R 7 at 100 episodes); Clear ball 260 mm 5/7/7"]
+#[ignore = "the finding does not show yet (docs/simulator.md, Results): at 20 paired episodes, seed 1, Drive to ball A-D/D-R/D-M 0/0/3 at 260 mm, 0/0/4 at 360, 0/0/6 at 460, 0/0/5 at 860; Clear ball 260 mm 10/9/11 (A-D 40 against D-M 38 at 100 episodes)"]
 fn exp1_dribble_move_beats_the_others_against_drive_to_ball_and_align_loses_against_clear_ball() {
     // Table 2's qualitative findings (§4.2): against Drive to ball D-M succeeds most at every
     // d_T; against Clear ball A-D succeeds least.
@@ -208,7 +208,7 @@ fn exp1_dribble_move_beats_the_others_against_drive_to_ball_and_align_loses_agai
 }
 
 #[test]
-#[ignore = "the finding does not show yet (docs/simulator.md, Results): at 20 paired episodes, seed 1, A-D/D-R/D-M Drive to ball 590 mm 0/14/1, Clear ball 590 mm 2/5/6, 690 mm 5/5/6"]
+#[ignore = "the finding does not show yet (docs/simulator.md, Results): at 20 paired episodes, seed 1, A-D/D-R/D-M Drive to ball 590 mm 0/16/1, Clear ball 590 mm 3/11/10, 690 mm 6/14/10 (D-R 45 against D-M 58 at 100 episodes)"]
 fn exp2_align_is_worst_dribble_move_best_against_drive_and_dribble_rotate_best_against_clear() {
     // Table 3's qualitative findings (§4.2): A-D succeeds least in every cell; D-M most
     // against Drive to ball; D-R most against Clear ball.

@@ -1,6 +1,7 @@
 //! The team layer, just big enough for the paper's experiments (§4.2): the receiver ρ₂
 //! *getting open* (moving within a bounded area to the spot where E of a pass to it is
-//! highest), and the two opponents, *Drive to ball* (go for the ball and take it on the
+//! highest) and *receiving* (meeting a free ball that rolls toward it on the ball's line), and
+//! the two opponents, *Drive to ball* (go for the ball and take it on the
 //! dribbler) and *Clear ball* (get to the side of the ball and kick it toward the nearest
 //! touch line). Each is one stateless call per robot per tick; the attacker ρ runs the SDA
 //! through [`super::Executor`].
@@ -110,7 +111,41 @@ pub fn open_spot(
         .min_by(|a, b| (a - me.pos).norm().total_cmp(&(b - me.pos).norm()))
 }
 
-/// *Get open*: drive to [`open_spot`], facing the ball to receive it.
+/// *Receive*: with a free ball (no other robot within robot radius + ball radius +
+/// `team.receive_free_margin_m` of it) rolling toward the robot faster than
+/// `team.receive_min_speed_mps`, drive to the point of the ball's line nearest the robot,
+/// facing the ball; `None` otherwise. Open SSL AIs meet a pass on its actual line rather than
+/// wait where they stood (ibis-ssl crane `Receiver`, phase MOVE_TO_ACTUAL_BALL_LINE; Dies
+/// `TryReceive`, its intercept line; RoboTeam `ReceiveBall`): a kick within the kicker's aim
+/// tolerance (0.1 rad) is 0.17 m off at 1.7 m, beyond a standing robot's reach.
+pub fn receive(frame: &Frame, robot: RobotKey, params: &ExecutorParams) -> Option<RobotCommand> {
+    let me = frame.robot(robot)?;
+    let ball = frame.ball?;
+    let direction = ball.vel.try_normalize(1e-9)?;
+    if ball.vel.norm() < params.team.receive_min_speed_mps {
+        return None;
+    }
+    let ahead = (me.pos - ball.pos).dot(&direction);
+    let g = &frame.geometry;
+    let reach = g.max_robot_radius_m + g.ball_radius_m + params.team.receive_free_margin_m;
+    let held = frame
+        .robots
+        .iter()
+        .any(|r| r.key != robot && (r.pos - ball.pos).norm() <= reach);
+    if ahead <= 0.0 || held {
+        return None;
+    }
+    let meet = ball.pos + direction * ahead;
+    let limits = params.robot.limits();
+    let wanted = toward_pose(me, meet, angle_of(-direction), &limits);
+    Some(RobotCommand {
+        motion: command(me, wanted, &limits, params.control.period_s),
+        ..RobotCommand::stop(robot)
+    })
+}
+
+/// *Get open*: drive to [`open_spot`], facing the ball to receive it; [`receive`] a pass
+/// that is on its way.
 pub fn get_open(
     frame: &Frame,
     robot: RobotKey,
@@ -118,6 +153,9 @@ pub fn get_open(
     area: Area,
     params: &ExecutorParams,
 ) -> RobotCommand {
+    if let Some(meet) = receive(frame, robot, params) {
+        return meet;
+    }
     let (Some(me), Some(spot)) = (
         frame.robot(robot),
         open_spot(frame, robot, passer, area, params),
@@ -241,6 +279,41 @@ mod tests {
             );
             let spot = open_spot(&f, ME, PASSER, area, &params).unwrap();
             assert!(spot.y * side > 0.2, "side {side}: {spot:?}");
+        }
+    }
+
+    #[test]
+    fn a_pass_on_its_way_is_met_on_its_line() {
+        // The ball rolls along +x at 3 m/s from (0.5, 0); the receiver stands at (3, 0.2),
+        // 0.2 m beside the line, beyond its reach (0.09 + 0.0215 m): it drives toward
+        // (3, 0), the line's point nearest it, facing the ball (−x).
+        let params = ExecutorParams::default();
+        let area = Area {
+            min: v(2.5, -0.5),
+            max: v(3.5, 0.5),
+        };
+        let mut f = frame(
+            v(0.5, 0.0),
+            vec![
+                robot(PASSER, -0.5, 0.0, 0.0),
+                robot(ME, 3.0, 0.2, std::f64::consts::PI),
+            ],
+        );
+        f.ball.as_mut().unwrap().vel = v(3.0, 0.0);
+        let cmd = receive(&f, ME, &params).expect("a pass on its way");
+        let vel = field_velocity(std::f64::consts::PI, &cmd.motion).linear;
+        assert!(vel.y < 0.0 && vel.x.abs() < 1e-9, "{vel:?}");
+        assert_eq!(get_open(&f, ME, PASSER, area, &params), cmd);
+        // Moving away from the receiver, slower than 0.7 m/s, or on a robot's dribbler (the
+        // passer carrying it at 3 m/s, 0.11 m ahead of its centre): no pass to meet.
+        let mut away = f.clone();
+        away.ball.as_mut().unwrap().vel = v(-3.0, 0.0);
+        let mut slow = f.clone();
+        slow.ball.as_mut().unwrap().vel = v(0.6, 0.0);
+        let mut carried = f.clone();
+        carried.ball.as_mut().unwrap().pos = v(-0.39, 0.0);
+        for (name, frame) in [("away", away), ("slow", slow), ("carried", carried)] {
+            assert!(receive(&frame, ME, &params).is_none(), "{name}");
         }
     }
 }

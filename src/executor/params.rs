@@ -336,6 +336,14 @@ pub struct TeamParams {
     /// Get open: a candidate must beat the receiver's current spot by this much E to move.
     /// Default 0.05, so two nearly equal spots do not make the receiver dither.
     pub open_hysteresis: f64,
+    /// Receive: a free ball rolling toward the receiver faster than this (m/s) is a pass to
+    /// meet on its line. Default 0.7 (TIGERs' own-team pass tracker ignores kicks below
+    /// 0.7 m/s, `OngoingPassCalc`).
+    pub receive_min_speed_mps: f64,
+    /// Receive: the ball is free when no other robot's centre is within robot radius + ball
+    /// radius + this (m) of it. Default 0.03 (the keep margin of a hold, ER-Force `ballowner`
+    /// hysteresis: a ball that close is still on a dribbler).
+    pub receive_free_margin_m: f64,
 }
 
 impl Default for TeamParams {
@@ -343,6 +351,8 @@ impl Default for TeamParams {
         TeamParams {
             open_samples_per_axis: 9,
             open_hysteresis: 0.05,
+            receive_min_speed_mps: 0.7,
+            receive_free_margin_m: 0.03,
         }
     }
 }
