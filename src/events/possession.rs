@@ -214,7 +214,19 @@ mod tests {
     use nalgebra::Vector2;
 
     use crate::events::scenes::{A, B, C, DT, frame, kicks, possessions, robot, run};
-    use crate::events::{PossessionEnd, PossessionStart};
+    use crate::events::{Event, Possession, PossessionEnd, PossessionStart};
+
+    /// A contest without kicks that ends in two possessions, A's taken by C: the two.
+    fn stolen_from_a_by_c(events: &[Event]) -> Vec<&Possession> {
+        assert!(kicks(events).is_empty());
+        let p = possessions(events);
+        assert_eq!(p.len(), 2, "{p:?}");
+        assert_eq!(
+            (p[0].robot, p[0].end, p[0].taken_by),
+            (A, PossessionEnd::Stolen, Some(C))
+        );
+        p
+    }
 
     #[test]
     fn two_robots_on_the_ball_then_one_takes_it() {
@@ -233,13 +245,7 @@ mod tests {
                 true,
             )
         });
-        assert!(kicks(&events).is_empty());
-        let p = possessions(&events);
-        assert_eq!(p.len(), 2, "{p:?}");
-        assert_eq!(
-            (p[0].robot, p[0].end, p[0].taken_by),
-            (A, PossessionEnd::Stolen, Some(C))
-        );
+        let p = stolen_from_a_by_c(&events);
         // A keeps the ball while both hold it equally and loses it when its front stops
         // touching the ball: backing off at 0.5 m/s, the gap passes the 5 mm gain margin
         // within the first frame (8.3 mm at 1.0167 s), though A leaves its 30 mm keep margin
@@ -337,13 +343,7 @@ mod tests {
                 true,
             )
         });
-        assert!(kicks(&events).is_empty());
-        let p = possessions(&events);
-        assert_eq!(p.len(), 2, "{p:?}");
-        assert_eq!(
-            (p[0].robot, p[0].end, p[0].taken_by),
-            (A, PossessionEnd::Stolen, Some(C))
-        );
+        let p = stolen_from_a_by_c(&events);
         assert!(
             (p[0].t_end_s - (1.0 + 2.0 * DT)).abs() < 1e-6,
             "{}",

@@ -185,6 +185,14 @@ mod tests {
         id: 2,
     };
 
+    /// The receiver's 1 m × 1 m area around (3, 0).
+    fn receiver_area() -> Area {
+        Area {
+            min: v(2.5, -0.5),
+            max: v(3.5, 0.5),
+        }
+    }
+
     #[test]
     fn drive_to_ball_heads_for_it_with_the_dribbler_on() {
         let f = frame(v(0.0, 0.0), vec![robot(ME, -1.0, 0.0, 0.0)]);
@@ -221,10 +229,7 @@ mod tests {
     #[test]
     fn get_open_moves_out_of_the_shadow_of_a_marker() {
         let params = ExecutorParams::default();
-        let area = Area {
-            min: v(2.5, -0.5),
-            max: v(3.5, 0.5),
-        };
+        let area = receiver_area();
         let marked = frame(
             v(0.11, 0.0),
             vec![
@@ -288,10 +293,7 @@ mod tests {
         // 0.2 m beside the line, beyond its reach (0.09 + 0.0215 m): it drives toward
         // (3, 0), the line's point nearest it, facing the ball (−x).
         let params = ExecutorParams::default();
-        let area = Area {
-            min: v(2.5, -0.5),
-            max: v(3.5, 0.5),
-        };
+        let area = receiver_area();
         let mut f = frame(
             v(0.5, 0.0),
             vec![

@@ -213,9 +213,10 @@ impl Planner {
     /// `replan_off_path_m` of one of its segments, and what is left of it from the robot on
     /// is free of `obstacles`. The kept path then runs from `start` through the rest of the old
     /// one to `goal` (or, when the goal lay in an obstacle, to the free point the plan moved it
-    /// to: a receiver's spot is inside the receiver's own obstacle). A random tree grown anew every frame can pass an obstacle on one side in
-    /// one frame and on the other in the next, so a robot that replans every frame need not
-    /// commit to either; a kept path commits it to one until it stops serving.
+    /// to: a receiver's spot is inside the receiver's own obstacle). A random tree grown anew
+    /// every frame can pass an obstacle on one side in one frame and on the other in the next,
+    /// so a robot that replans every frame need not commit to either; a kept path commits it
+    /// to one until it stops serving.
     pub fn follow(
         &mut self,
         start: Vector2<f64>,
