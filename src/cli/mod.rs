@@ -20,6 +20,7 @@ mod recording;
 mod report;
 mod simulate;
 mod simulate_external;
+mod simulate_game;
 
 use std::io::{self, IsTerminal as _};
 use std::path::PathBuf;

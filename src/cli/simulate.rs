@@ -32,12 +32,16 @@ use crate::sim::{
 pub(super) struct SimulateArgs {
     /// Which experiment: EXP1 (ρ faces the ball and the taker), EXP2 (ρ faces away from the
     /// taker, ball on its dribbler), TABLE4 (EXP1 against Clear ball at the real-robot
-    /// distances), or all three.
+    /// distances), all three, or GAME: a free-play game of two six-robot teams on the executor
+    /// with a referee (kick-offs, free kicks, goals, half-time), written to `--record FILE`.
     #[arg(value_enum)]
     experiment: Which,
     /// Episodes per cell and approach (the paper ran 100).
     #[arg(long, default_value_t = 100, value_name = "N")]
     episodes: u32,
+    /// GAME: playing time in minutes (two halves). Simulating one minute takes a few seconds.
+    #[arg(long, default_value_t = 1.0, value_name = "N")]
+    minutes: f64,
     /// Seed of the run: every episode's start jitter, actuation, kick and vision noise derive
     /// from it, so the same seed gives the same results on any number of threads.
     #[arg(long, default_value_t = 1, value_name = "N")]
@@ -56,10 +60,12 @@ pub(super) struct SimulateArgs {
     /// Write the table to FILE instead of standard output.
     #[arg(short, long, value_name = "FILE")]
     output: Option<PathBuf>,
-    /// Write every episode to DIR: `<episode>.log` (the rendered vision and referee as an
+    /// GAME: the file to write (an SSL log, or an MCAP with the executor's decisions on
+    /// `/ssl_skills/decisions` for a `.mcap` name). Experiments: write every episode to DIR:
+    /// `<episode>.log` (the rendered vision and referee as an
     /// SSL log, readable by every other subcommand), `<episode>.decisions.csv` (the executor's
     /// choice per robot per frame) and `episodes.csv` (each episode's outcome).
-    #[arg(long, value_name = "DIR")]
+    #[arg(long, value_name = "DIR|FILE")]
     record: Option<PathBuf>,
     /// Worker threads (default: one per core). Results do not depend on it.
     #[arg(long, value_name = "N")]
@@ -89,6 +95,7 @@ enum Which {
     Exp2,
     Table4,
     All,
+    Game,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -229,6 +236,9 @@ fn progress_bar(visible: bool, total: u64) -> ProgressBar {
 }
 
 pub(super) fn run(context: &Context, args: &SimulateArgs) -> anyhow::Result<Outcome> {
+    if args.experiment == Which::Game {
+        return super::simulate_game::run(context, args.minutes, args.seed, args.record.as_deref());
+    }
     if args.episodes == 0 {
         bail!("--episodes must be at least 1");
     }
@@ -237,6 +247,7 @@ pub(super) fn run(context: &Context, args: &SimulateArgs) -> anyhow::Result<Outc
         Which::Exp2 => vec![Experiment::Exp2],
         Which::Table4 => vec![Experiment::Table4],
         Which::All => vec![Experiment::Exp1, Experiment::Exp2, Experiment::Table4],
+        Which::Game => unreachable!("played above"),
     };
     let opponents: Vec<Opponent> = args.opponent.iter().map(|o| o.opponent()).collect();
     let cells: Vec<_> = experiments

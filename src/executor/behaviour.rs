@@ -118,10 +118,21 @@ pub fn get_open(
     area: Area,
     params: &ExecutorParams,
 ) -> RobotCommand {
-    let (Some(me), Some(spot)) = (
-        frame.robot(robot),
-        open_spot(frame, robot, passer, area, params),
-    ) else {
+    match open_spot(frame, robot, passer, area, params) {
+        Some(spot) => go_to(frame, robot, spot, params),
+        None => RobotCommand::stop(robot),
+    }
+}
+
+/// Drive to `spot` and stop there, facing the ball (to receive it, mark, guard the goal or
+/// wait for a restart).
+pub fn go_to(
+    frame: &Frame,
+    robot: RobotKey,
+    spot: Vector2<f64>,
+    params: &ExecutorParams,
+) -> RobotCommand {
+    let Some(me) = frame.robot(robot) else {
         return RobotCommand::stop(robot);
     };
     let face = frame

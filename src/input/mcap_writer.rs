@@ -73,6 +73,8 @@ enum ChannelKey {
     Raw(i32),
     /// A protobuf message of our own schemas on a topic the caller names.
     Named(String, &'static str),
+    /// JSON messages on a topic the caller names, with a JSON Schema (name, schema text).
+    Json(String, &'static str, &'static str),
 }
 
 /// A channel and the sequence number of its next message.
@@ -239,6 +241,20 @@ impl<W: Write + Seek> McapWriter<W> {
                     self.writer
                         .add_channel(schema_id, topic, "protobuf", &metadata)?
                 }
+                ChannelKey::Json(topic, name, schema) => {
+                    let schema_id = match self.schemas.get(name) {
+                        Some(&id) => id,
+                        None => {
+                            let id =
+                                self.writer
+                                    .add_schema(name, "jsonschema", schema.as_bytes())?;
+                            self.schemas.insert(name, id);
+                            id
+                        }
+                    };
+                    self.writer
+                        .add_channel(schema_id, topic, "json", &metadata)?
+                }
                 ChannelKey::Protobuf(id, source) => {
                     let kind = MessageKind::from_type_id(*id);
                     let schema = kind
@@ -292,6 +308,23 @@ impl<W: Write + Seek> McapWriter<W> {
     ) -> Result<(), McapWriteError> {
         self.write_on(
             ChannelKey::Named(topic.to_owned(), schema),
+            log_time_ns,
+            payload,
+        )
+    }
+
+    /// Writes one JSON message on `topic`, whose schema is the JSON Schema `schema` named
+    /// `name` (Foxglove decodes `json` channels with a `jsonschema` schema).
+    pub fn write_json(
+        &mut self,
+        topic: &str,
+        name: &'static str,
+        schema: &'static str,
+        log_time_ns: i64,
+        payload: &[u8],
+    ) -> Result<(), McapWriteError> {
+        self.write_on(
+            ChannelKey::Json(topic.to_owned(), name, schema),
             log_time_ns,
             payload,
         )

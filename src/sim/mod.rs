@@ -13,6 +13,7 @@
 //! - [`policy`]: the experiments' robots on the executor (ρ's approach, ρ₂ getting open,
 //!   T's behaviour).
 //! - [`episode`] and [`experiment`]: one episode, and batches of them on all cores.
+//! - [`game`]: free play, two teams on the executor with a referee, and the game's truth.
 //!
 //! See `docs/simulator.md` for the model and its constants.
 
@@ -20,6 +21,7 @@ pub mod ball;
 pub mod dribbler;
 pub mod episode;
 pub mod experiment;
+pub mod game;
 pub mod judge;
 pub mod kicker;
 pub mod motion;

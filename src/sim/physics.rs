@@ -11,8 +11,8 @@ use rand_distr::StandardNormal;
 use rand_pcg::Pcg64;
 use rapier2d_f64::math::{Pose, Vector as RVec};
 use rapier2d_f64::prelude::{
-    CoefficientCombineRule, ColliderBuilder, MassProperties, PhysicsWorld, RigidBodyBuilder,
-    RigidBodyHandle,
+    CoefficientCombineRule, ColliderBuilder, ColliderHandle, MassProperties, PhysicsWorld,
+    RigidBodyBuilder, RigidBodyHandle,
 };
 
 use super::ball::BallFriction;
@@ -44,6 +44,16 @@ pub struct SimStats {
     pub kicks: u64,
 }
 
+/// A kick the kicker fired during the last frame: the true event, not a detection.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SimKick {
+    pub robot: RobotKey,
+    /// Simulated time of the physics step that fired it (s).
+    pub t_s: f64,
+    /// The ball's velocity the kick gave it (m/s, field frame).
+    pub vel: Vector2<f64>,
+}
+
 #[derive(Debug)]
 struct Robot {
     key: RobotKey,
@@ -62,11 +72,16 @@ pub struct Simulator {
     geometry: Geometry,
     world: PhysicsWorld,
     ball: RigidBodyHandle,
+    ball_collider: ColliderHandle,
     ball_friction: BallFriction,
     robots: Vec<Robot>,
     rng: Pcg64,
     time_s: f64,
     stats: SimStats,
+    /// Robots whose body was in contact with the ball in any step of the last frame.
+    touches: Vec<RobotKey>,
+    /// Kicks fired in the last frame.
+    kicks: Vec<SimKick>,
 }
 
 impl std::fmt::Debug for Simulator {
@@ -110,7 +125,7 @@ impl Simulator {
             .friction_combine_rule(CoefficientCombineRule::Multiply)
             .restitution(1.0)
             .restitution_combine_rule(CoefficientCombineRule::Multiply);
-        let (ball, _) = world.insert(ball_body, ball_collider);
+        let (ball, ball_collider) = world.insert(ball_body, ball_collider);
         add_walls(&mut world, &geometry, ball_params.wall_restitution);
         let ball_friction = BallFriction::launched(ball_params, 0.0);
         Simulator {
@@ -118,11 +133,14 @@ impl Simulator {
             geometry,
             world,
             ball,
+            ball_collider,
             ball_friction,
             robots: Vec::new(),
             rng: Pcg64::seed_from_u64(seed),
             time_s: 0.0,
             stats: SimStats::default(),
+            touches: Vec::new(),
+            kicks: Vec::new(),
         }
     }
 
@@ -141,6 +159,18 @@ impl Simulator {
 
     pub fn stats(&self) -> SimStats {
         self.stats
+    }
+
+    /// The robots whose body (hull or front plate) touched the ball in any physics step of the
+    /// last [`Simulator::step_frame`], in (team, id) order: the engine's contacts, so a touch
+    /// between two vision frames is not missed.
+    pub fn touches(&self) -> &[RobotKey] {
+        &self.touches
+    }
+
+    /// The kicks fired in the last [`Simulator::step_frame`].
+    pub fn kicks(&self) -> &[SimKick] {
+        &self.kicks
     }
 
     /// Places the ball and robots; robots not named keep their place, robots marked absent
@@ -231,6 +261,8 @@ impl Simulator {
 
     /// Takes the commands for the next frame and simulates one frame (1 / vision rate).
     pub fn step_frame(&mut self, commands: &[RobotCommand]) {
+        self.touches.clear();
+        self.kicks.clear();
         for command in commands {
             let Ok(i) = self.robots.binary_search_by(|r| r.key.cmp(&command.robot)) else {
                 self.stats.unknown_robot_commands += 1;
@@ -312,6 +344,11 @@ impl Simulator {
                     self.ball_friction = BallFriction::launched(&self.params.ball, v.norm());
                     self.robots[i].last_kick_s = self.time_s;
                     self.stats.kicks += 1;
+                    self.kicks.push(SimKick {
+                        robot: self.robots[i].key,
+                        t_s: self.time_s,
+                        vel: v,
+                    });
                     apply_drive(&mut self.world, self.robots[i].body, force, torque);
                     continue;
                 }
@@ -338,6 +375,7 @@ impl Simulator {
             apply_drive(&mut self.world, self.robots[i].body, force, torque);
         }
         self.world.step();
+        self.record_touches();
         for (robot, b) in self.robots.iter_mut().zip(&before) {
             let body = &mut self.world.bodies[robot.body];
             robot.accel = (nvec(body.linvel()) - b.vel) / dt;
@@ -352,6 +390,29 @@ impl Simulator {
         ball.set_linvel(rvec(vel), true);
         ball.reset_forces(false);
         self.time_s += dt;
+    }
+
+    /// Adds the robots in contact with the ball after this step to [`Simulator::touches`].
+    fn record_touches(&mut self) {
+        let world = &self.world;
+        for pair in world.contact_pairs_with(self.ball_collider) {
+            if !pair.has_any_active_contact() {
+                continue;
+            }
+            let other = if pair.collider1 == self.ball_collider {
+                pair.collider2
+            } else {
+                pair.collider1
+            };
+            let Some(body) = world.colliders.get(other).and_then(|c| c.parent()) else {
+                continue;
+            };
+            if let Some(robot) = self.robots.iter().find(|r| r.body == body)
+                && let Err(i) = self.touches.binary_search(&robot.key)
+            {
+                self.touches.insert(i, robot.key);
+            }
+        }
     }
 
     /// The true state as a frame (no noise), for judging episodes and for tests.

@@ -39,7 +39,7 @@ pub enum ProgressLabel {
 }
 
 impl ProgressLabel {
-    fn of(progress: Progress) -> Self {
+    pub fn of(progress: Progress) -> Self {
         use crate::executor::Failure;
         match progress {
             Progress::InProgress => ProgressLabel::InProgress,

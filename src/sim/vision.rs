@@ -24,6 +24,12 @@ const CAMERA_HEIGHT_M: f64 = 4.0;
 /// Robot height reported by vision (m). 0.15: the rules' largest.
 const ROBOT_HEIGHT_M: f64 = 0.15;
 
+/// The receive time (ns since the Unix epoch) of what the cameras capture at simulated time
+/// `t_s`, sent `processing_s` later.
+pub fn receive_ns_at(t_s: f64, processing_s: f64) -> i64 {
+    EPOCH_NS + ((t_s + processing_s) * 1e9).round() as i64
+}
+
 /// One message the simulator sends, with its receive time.
 #[derive(Clone, Debug, PartialEq)]
 pub enum SimPacket {
@@ -97,7 +103,7 @@ impl Renderer {
         let p = self.params.clone();
         let t = truth.t_s;
         let capture_s = EPOCH_NS as f64 * 1e-9 + t;
-        let receive_ns = EPOCH_NS + ((t + p.processing_s) * 1e9).round() as i64;
+        let receive_ns = receive_ns_at(t, p.processing_s);
         let with_geometry = self
             .frame_number
             .is_multiple_of(p.geometry_every_frames.max(1));

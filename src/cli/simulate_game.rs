@@ -1,0 +1,158 @@
+//! `ssl-skills simulate game`: a free-play game of two six-robot teams on the executor in the
+//! embedded simulator ([`crate::sim::game`]), written as an SSL log (the rendered vision and
+//! the referee, readable by every other subcommand) or, for a `.mcap` file, as an MCAP with
+//! the same channels plus the executor's decisions as JSON on [`DECISIONS_TOPIC`]. `validate`
+//! plays its games here too.
+
+use std::fs::File;
+use std::io::{BufWriter, Write as _};
+use std::path::Path;
+
+use anyhow::{Context as _, bail};
+use prost::Message as _;
+
+use super::{Context, Outcome};
+use crate::executor::ExecutorParams;
+use crate::input::log_format::type_id;
+use crate::input::mcap_writer::{McapWriteOptions, McapWriter};
+use crate::input::{LogWriter, WriteOptions};
+use crate::sim::SimPacket;
+use crate::sim::episode::VisionPerception;
+use crate::sim::game::{Game, GameConfig, GameSpec, run_game};
+use crate::sim::vision::receive_ns_at;
+
+/// The MCAP topic of the game's decisions: one JSON message per ball-playing robot per tick.
+pub(super) const DECISIONS_TOPIC: &str = "/ssl_skills/decisions";
+/// The JSON Schema of [`crate::sim::game::teams::GameDecision`] as serialised.
+const DECISION_SCHEMA: &str = r##"{
+  "$schema": "https://json-schema.org/draft/2020-12/schema",
+  "title": "GameDecision",
+  "type": "object",
+  "properties": {
+    "t_s": {"type": "number", "description": "simulated time of the tick (s)"},
+    "robot": {"type": "object", "properties": {"team": {"enum": ["yellow", "blue"]}, "id": {"type": "integer"}}},
+    "behaviour": {"enum": ["sda", "clear-ball", "drive-to-ball", "get-open", "mark", "keep", "restart-spot"]},
+    "intent": {"type": ["object", "null"], "properties": {"kind": {"enum": ["pass", "shot", "clear"]}, "receiver": {"type": "object"}}},
+    "skill": {"enum": ["K", "A-D", "D-R", "D-M", null]},
+    "chosen": {"enum": ["K", "A-D", "D-R", "D-M", null]},
+    "evaluation": {"type": ["number", "null"]},
+    "aligned": {"type": ["boolean", "null"]},
+    "threat": {"type": ["boolean", "null"]},
+    "progress": {"type": ["string", "null"]}
+  }
+}"##;
+
+/// Plays one game with the configured thresholds, the robots seeing the rendered vision
+/// through the world model (as `simulate` does).
+pub(super) fn play(context: &Context, minutes: f64, seed: u64) -> anyhow::Result<Game> {
+    if !(minutes > 0.0 && minutes.is_finite()) {
+        bail!("--minutes must be a positive number, not {minutes}");
+    }
+    let config = GameConfig {
+        sim: context.config.sim.clone(),
+        executor: ExecutorParams {
+            labels: context.config.labels.clone(),
+            ..ExecutorParams::default()
+        },
+        events: context.config.events.clone(),
+        labels: context.config.labels.clone(),
+    };
+    let mut perception = VisionPerception::new(VisionPerception::online_config());
+    Ok(run_game(
+        &config,
+        &GameSpec { minutes, seed },
+        &mut perception,
+    ))
+}
+
+fn encode(packet: &SimPacket) -> (i32, Vec<u8>) {
+    match packet {
+        SimPacket::Vision { packet, .. } => (type_id::VISION_2014, packet.encode_to_vec()),
+        SimPacket::Referee { packet, .. } => (type_id::REFEREE, packet.encode_to_vec()),
+    }
+}
+
+/// Writes a game to `path`: MCAP with the decisions for `.mcap`, else an indexed SSL log.
+pub(super) fn write_game(path: &Path, game: &Game, processing_s: f64) -> anyhow::Result<()> {
+    let file = File::create(path).with_context(|| format!("creating {}", path.display()))?;
+    let out = BufWriter::new(file);
+    let is_mcap = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("mcap"));
+    if !is_mcap {
+        let options = WriteOptions {
+            gzip: false,
+            index: true,
+        };
+        let mut log = LogWriter::new(out, options)?;
+        for packet in &game.packets {
+            let (kind, bytes) = encode(packet);
+            log.write_record(packet.receive_ns(), kind, &bytes)?;
+        }
+        log.finish()?.flush()?;
+        return Ok(());
+    }
+    let options = McapWriteOptions {
+        source: Some("ssl-skills simulate game".to_owned()),
+        ..McapWriteOptions::default()
+    };
+    let mut mcap = McapWriter::new(out, &options)?;
+    let mut decisions = game.decisions.iter().peekable();
+    for packet in &game.packets {
+        let receive_ns = packet.receive_ns();
+        // Each tick's decisions go out with the frame they acted on.
+        while let Some(d) = decisions.next_if(|d| receive_ns_at(d.t_s, processing_s) <= receive_ns)
+        {
+            let json = serde_json::to_vec(d)?;
+            mcap.write_json(
+                DECISIONS_TOPIC,
+                "GameDecision",
+                DECISION_SCHEMA,
+                receive_ns_at(d.t_s, processing_s),
+                &json,
+            )?;
+        }
+        let (kind, bytes) = encode(packet);
+        mcap.write_record(receive_ns, kind, &bytes)?;
+    }
+    for d in decisions {
+        let t = receive_ns_at(d.t_s, processing_s);
+        mcap.write_json(
+            DECISIONS_TOPIC,
+            "GameDecision",
+            DECISION_SCHEMA,
+            t,
+            &serde_json::to_vec(d)?,
+        )?;
+    }
+    mcap.finish()?.flush()?;
+    Ok(())
+}
+
+/// `simulate game`.
+pub(super) fn run(
+    context: &Context,
+    minutes: f64,
+    seed: u64,
+    record: Option<&Path>,
+) -> anyhow::Result<Outcome> {
+    let Some(path) = record else {
+        bail!("`simulate game` needs --record FILE (.log, or .mcap for the decisions too)");
+    };
+    let game = play(context, minutes, seed)?;
+    write_game(path, &game, context.config.sim.vision.processing_s)
+        .with_context(|| format!("writing {}", path.display()))?;
+    if !context.quiet {
+        eprintln!(
+            "simulated a {minutes}-minute game (seed {seed}): {:.1} s, score yellow {} : {} blue, \
+             {} kicks, {} possessions; wrote {}",
+            game.duration_s,
+            game.score.0,
+            game.score.1,
+            game.truth.kicks.len(),
+            game.truth.possessions.len(),
+            path.display()
+        );
+    }
+    Ok(Outcome::Success)
+}

@@ -1,0 +1,218 @@
+//! Free play: a whole game of two six-robot teams (Division B) on the executor, with a
+//! referee, in the embedded simulator. Every 1/60 s the simulator renders its vision and
+//! referee packets, the robots see them through a [`Perception`] and [`teams::Teams`] answers
+//! with their commands, the physics advances one frame, [`referee::RefereeFlow`] calls
+//! restarts, goals and half-time from the true state, and [`truth::TruthRecorder`] writes down
+//! what really happened (kicks, their fate on the true contacts, possessions with the
+//! executor's skills and SDA choices, P and A per frame). Deterministic: the whole game is a
+//! pure function of its [`GameSpec`].
+
+pub mod referee;
+pub mod teams;
+pub mod truth;
+
+use nalgebra::Vector2;
+
+use super::episode::{Perception, mix};
+use super::params::SimParams;
+use super::physics::Simulator;
+use super::scenario::{BallPlacement, RobotPlacement, Teleport};
+use super::vision::{Renderer, SimPacket};
+use crate::events::EventConfig;
+use crate::executor::ExecutorParams;
+use crate::labels::LabelConfig;
+use crate::world::{Division, Geometry, RobotKey, Team};
+use referee::{Call, RefereeFlow};
+use teams::{GameDecision, ROBOTS_PER_TEAM, RefereeView, Teams, kickoff_spot};
+use truth::{GameTruth, StepFacts, TruthRecorder};
+
+/// The teams' names in the referee messages (and so in Table 1).
+pub const YELLOW_NAME: &str = "sim-yellow";
+pub const BLUE_NAME: &str = "sim-blue";
+
+/// One game to play.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GameSpec {
+    /// Playing time (min), split into two halves.
+    pub minutes: f64,
+    pub seed: u64,
+}
+
+/// Everything a game sent, decided and did.
+#[derive(Clone, Debug)]
+pub struct Game {
+    pub packets: Vec<SimPacket>,
+    pub decisions: Vec<GameDecision>,
+    pub truth: GameTruth,
+    /// Simulated time (s) when the game ended.
+    pub duration_s: f64,
+    /// Final score (yellow, blue).
+    pub score: (u32, u32),
+}
+
+/// The thresholds the game's players and its truth use.
+#[derive(Clone, Debug)]
+pub struct GameConfig {
+    pub sim: SimParams,
+    pub executor: ExecutorParams,
+    pub events: EventConfig,
+    pub labels: LabelConfig,
+}
+
+/// Every robot at its kick-off spot (`kicking` kicks off, `positive_half` defends +x), the
+/// ball at rest at the centre.
+fn kickoff_teleport(kicking: Team, positive_half: Team, geometry: &Geometry) -> Teleport {
+    let robots = [Team::Yellow, Team::Blue]
+        .into_iter()
+        .flat_map(|team| (0..ROBOTS_PER_TEAM).map(move |id| RobotKey { team, id }))
+        .map(|key| {
+            let (pos, theta_rad) = kickoff_spot(key, kicking, positive_half, geometry);
+            RobotPlacement {
+                key,
+                pos,
+                theta_rad,
+                vel: Vector2::zeros(),
+                present: true,
+            }
+        })
+        .collect();
+    Teleport {
+        ball: Some(BallPlacement {
+            pos: Vector2::zeros(),
+            vel: Vector2::zeros(),
+        }),
+        robots,
+    }
+}
+
+/// Plays one game.
+pub fn run_game<V: Perception>(config: &GameConfig, spec: &GameSpec, perception: &mut V) -> Game {
+    let geometry = Division::B.geometry();
+    let mut sim = Simulator::new(config.sim.clone(), geometry, mix(spec.seed ^ 1));
+    let first_kickoff = Team::Blue;
+    let half_s = spec.minutes * 60.0 / 2.0;
+    let mut flow = RefereeFlow::new(half_s, first_kickoff, YELLOW_NAME, BLUE_NAME);
+    sim.apply(&kickoff_teleport(first_kickoff, Team::Blue, &geometry));
+    let mut renderer = Renderer::new(&config.sim, mix(spec.seed ^ 3));
+    let mut teams = Teams::new(&config.executor, mix(spec.seed ^ 4));
+    let mut recorder = TruthRecorder::new(config.events.clone(), config.labels.clone());
+    let mut game_packets = Vec::new();
+    let mut all_decisions = Vec::new();
+    let mut packets = Vec::new();
+    let mut commands = Vec::new();
+    let mut decisions = Vec::new();
+    let mut on_bar = Vec::new();
+    while !flow.over() {
+        let truth = sim.truth_frame(flow.state());
+        packets.clear();
+        renderer.render(&truth, &mut packets);
+        let seen = perception.perceive(&packets, &truth);
+        commands.clear();
+        decisions.clear();
+        if let Some(frame) = &seen {
+            let view = RefereeView {
+                stopped: flow.stopped(),
+                restart: flow.restart(),
+                positive_half: flow.state().positive_half.unwrap_or(Team::Blue),
+            };
+            teams.act(frame, view, truth.t_s, &mut commands, &mut decisions);
+        }
+        game_packets.append(&mut packets);
+        sim.step_frame(&commands);
+        let after = sim.truth_frame(flow.state());
+        on_bar.clear();
+        on_bar.extend(
+            sim.feedback()
+                .into_iter()
+                .filter(|f| f.dribbler_ball_contact == Some(true))
+                .map(|f| f.robot),
+        );
+        recorder.push(
+            &after,
+            StepFacts {
+                touches: sim.touches(),
+                kicks: sim.kicks(),
+                on_bar: &on_bar,
+                decisions: &decisions,
+            },
+        );
+        all_decisions.extend_from_slice(&decisions);
+        let ball = after.ball.map_or_else(Vector2::zeros, |b| b.pos);
+        match flow.observe(after.t_s, ball, sim.touches(), &geometry) {
+            Some(Call::PlaceBall(pos)) => sim.apply(&Teleport {
+                ball: Some(BallPlacement {
+                    pos,
+                    vel: Vector2::zeros(),
+                }),
+                robots: Vec::new(),
+            }),
+            Some(Call::SwitchSides) => {
+                let positive = flow.state().positive_half.unwrap_or(Team::Yellow);
+                sim.apply(&kickoff_teleport(
+                    first_kickoff.opponent(),
+                    positive,
+                    &geometry,
+                ));
+            }
+            None => {}
+        }
+    }
+    let state = flow.state();
+    Game {
+        packets: game_packets,
+        decisions: all_decisions,
+        truth: recorder.finish(),
+        duration_s: sim.time_s(),
+        score: (state.yellow_score, state.blue_score),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::episode::VisionPerception;
+
+    fn play(seed: u64) -> Game {
+        let config = GameConfig {
+            sim: SimParams::default(),
+            executor: ExecutorParams::default(),
+            events: EventConfig::default(),
+            labels: LabelConfig::default(),
+        };
+        let mut perception = VisionPerception::new(VisionPerception::online_config());
+        // 0.2 min: the opening stoppage, the kick-off and 7 s of play.
+        run_game(&config, &GameSpec { minutes: 0.2, seed }, &mut perception)
+    }
+
+    #[test]
+    fn the_same_seed_gives_a_bit_identical_game() {
+        let (a, b) = (play(7), play(7));
+        assert_eq!(a.packets, b.packets);
+        assert_eq!(a.truth, b.truth);
+        assert_eq!(
+            serde_json::to_string(&a.decisions).unwrap(),
+            serde_json::to_string(&b.decisions).unwrap()
+        );
+        // Another seed draws other noise.
+        assert_ne!(a.packets, play(8).packets);
+    }
+
+    #[test]
+    fn the_game_starts_stopped_and_kicks_off_on_the_true_clock() {
+        let game = play(7);
+        // Halves of 6 s: STOP 3 s + PREPARE 1 s, play to 6 s, half-time 5 s, STOP 3 s and
+        // PREPARE 1 s to 15 s, when the second half is already over (12 s): it ends within
+        // two frames.
+        let expected = 2.0 * (referee::STOP_S + referee::PREPARE_S) + 6.0 + referee::HALF_TIME_S;
+        assert!(
+            (game.duration_s - expected).abs() < 2.0 / 60.0,
+            "{}",
+            game.duration_s
+        );
+        // The first kick-off is blue's (`run_game`): blue's robot is the first on the SDA,
+        // not before the STOP and PREPARE_KICKOFF time.
+        let first = game.decisions.first().expect("someone plays the ball");
+        assert_eq!(first.robot.team, Team::Blue);
+        assert!(first.t_s >= referee::STOP_S + referee::PREPARE_S - 0.02);
+    }
+}

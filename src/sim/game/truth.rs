@@ -1,0 +1,468 @@
+//! What really happened in a free-play game, from the simulator's own state and the
+//! executor's decisions, for `ssl-skills validate` to check the labeller against:
+//!
+//! - **kicks**: every kick the kickers fired (kicks of one robot closer than the events'
+//!   `kick_refractory_s` are one, as the detector counts them), with the intent the robot had
+//!   (the SDA's target: a pass to whom or a shot; *Clear ball*: a clear);
+//! - **what became of each kick**, from the engine's contacts (not from frames): the first
+//!   robot other than the kicker (blind for `kicker_blind_s` while the ball leaves it) that
+//!   *controls* the ball — it is on its dribbler bar, or the ball it touched rests within its
+//!   reach within `reception_window_s` — ends the path, completed (a teammate) or intercepted
+//!   (an opponent; for shots saved by the goalkeeper or blocked); a ball out is out (shots:
+//!   missed, or goal between the posts), a ball at rest for `rest_timeout_s` or a stoppage is
+//!   stopped; a touch without control before either is a deflection — the events' outcome
+//!   definitions (`docs/labels.md`) applied to the true contacts;
+//! - **possessions**: the events' own possession detector run on the true frames, so a
+//!   possession begins and ends by the one definition the labeller uses (`docs/labels.md`,
+//!   "Possession" and "The paper's possession"), with what the executor did in it: the skill
+//!   it executed, the SDA's choice and P, A, E(p_t) at the start (the approach of a loose
+//!   ball, the reception, the restart command, as the labeller evaluates);
+//! - **P and A per frame** for every robot on the SDA, on the true state.
+
+use nalgebra::Vector2;
+
+use super::referee::{is_out, scorer};
+use super::teams::{Behaviour, GameDecision, Intent};
+use crate::events::{Event, EventConfig, EventDetector, KickOutcome, Possession, PossessionStart};
+use crate::labels::predicates::{aligned, possession_threat};
+use crate::labels::{LabelConfig, Skill};
+use crate::sim::physics::SimKick;
+use crate::world::{Frame, RobotKey, Team};
+
+/// A kick the simulator fired.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrueKick {
+    pub t_s: f64,
+    pub kicker: RobotKey,
+    /// What the kicker meant it for; `None` if it had no intent recorded (counted as a clear).
+    pub intent: Option<Intent>,
+    pub speed_mps: f64,
+    /// What became of it (`None` while the game had not decided when it ended).
+    pub outcome: Option<KickOutcome>,
+    /// The robot that controlled the ball after it, or the first to touch it.
+    pub receiver: Option<RobotKey>,
+}
+
+/// What the SDA decided at one tick, for a possession's start.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrueChoice {
+    pub skill: Skill,
+    pub evaluation: f64,
+    pub aligned: bool,
+    pub threat: bool,
+}
+
+/// A possession by the events' definition on the true frames, with the executor's view.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TruePossession {
+    pub possession: Possession,
+    /// The skill the executor executed (the one that kicked, else the one that ran longest);
+    /// the paper's opponents' behaviours count as the skill whose motion they share (*Clear
+    /// ball* circles the ball and kicks on contact: A-D; *Drive to ball* takes the ball on the
+    /// dribbler and drives it: D-M). `None` when no decision was recorded for the robot.
+    pub skill: Option<Skill>,
+    /// The SDA's choice and inputs at the start (`None` when the robot was not on the SDA).
+    pub choice: Option<TrueChoice>,
+    /// The true kick that ended it (index into [`GameTruth::kicks`]).
+    pub kick: Option<usize>,
+}
+
+/// Where an SDA robot's p_t was at a frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum TargetRef {
+    /// A pass to this robot (p_t its position).
+    Robot(RobotKey),
+    /// A shot at the goal whose x has this sign.
+    Goal(f64),
+}
+
+/// P and A of one robot on the SDA at one frame, on the true state.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrameTruth {
+    pub t_s: f64,
+    pub robot: RobotKey,
+    pub target: TargetRef,
+    pub threat: bool,
+    pub aligned: bool,
+}
+
+/// Everything [`TruthRecorder`] found.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct GameTruth {
+    pub kicks: Vec<TrueKick>,
+    pub possessions: Vec<TruePossession>,
+    pub frames: Vec<FrameTruth>,
+}
+
+#[derive(Clone, Debug)]
+struct Flight {
+    kick: usize,
+    touched: Vec<(RobotKey, f64)>,
+    rest_since: Option<f64>,
+}
+
+/// Builds the [`GameTruth`] frame by frame.
+#[derive(Debug)]
+pub struct TruthRecorder {
+    events: EventConfig,
+    labels: LabelConfig,
+    detector: EventDetector,
+    possessions: Vec<Possession>,
+    decisions: Vec<GameDecision>,
+    flight: Option<Flight>,
+    truth: GameTruth,
+    scratch: Vec<Event>,
+}
+
+/// Per-frame inputs of the recorder besides the true frame.
+#[derive(Clone, Copy, Debug)]
+pub struct StepFacts<'a> {
+    /// Robots in contact with the ball during the frame's physics steps.
+    pub touches: &'a [RobotKey],
+    /// Kicks fired during them.
+    pub kicks: &'a [SimKick],
+    /// Robots with the ball on their dribbler bar after them.
+    pub on_bar: &'a [RobotKey],
+    /// The decisions of this frame's tick.
+    pub decisions: &'a [GameDecision],
+}
+
+impl TruthRecorder {
+    pub fn new(events: EventConfig, labels: LabelConfig) -> Self {
+        TruthRecorder {
+            detector: EventDetector::new(events.clone()),
+            events,
+            labels,
+            possessions: Vec::new(),
+            decisions: Vec::new(),
+            flight: None,
+            truth: GameTruth::default(),
+            scratch: Vec::new(),
+        }
+    }
+
+    /// Takes the true frame after a physics frame and what happened in it.
+    pub fn push(&mut self, truth: &Frame, facts: StepFacts<'_>) {
+        self.per_frame(truth, facts.decisions);
+        self.decisions.extend_from_slice(facts.decisions);
+        for kick in facts.kicks {
+            self.kick(truth, kick);
+        }
+        self.follow(truth, facts.touches, facts.on_bar);
+        self.detector.push(truth, &mut self.scratch);
+        self.collect();
+    }
+
+    fn collect(&mut self) {
+        for event in self.scratch.drain(..) {
+            if let Event::Possession(p) = event {
+                self.possessions.push(p);
+            }
+        }
+    }
+
+    fn per_frame(&mut self, truth: &Frame, decisions: &[GameDecision]) {
+        let Some(ball) = truth.ball else { return };
+        for d in decisions.iter().filter(|d| d.behaviour == Behaviour::Sda) {
+            let (Some(me), Some(intent)) = (truth.robot(d.robot), d.intent) else {
+                continue;
+            };
+            let sign = attack_sign_of(truth, d.robot.team);
+            let (target, p_t) = match intent {
+                Intent::Pass { receiver } => match truth.robot(receiver) {
+                    Some(r) => (TargetRef::Robot(receiver), r.pos),
+                    None => continue,
+                },
+                Intent::Shot | Intent::Clear => (
+                    TargetRef::Goal(sign),
+                    Vector2::new(sign * truth.geometry.field_length_m / 2.0, 0.0),
+                ),
+            };
+            let (threat, aligned) = predicates(truth, d.robot, me.pos, ball.pos, p_t, &self.labels);
+            self.truth.frames.push(FrameTruth {
+                t_s: truth.t_s,
+                robot: d.robot,
+                target,
+                threat,
+                aligned,
+            });
+        }
+    }
+
+    fn kick(&mut self, truth: &Frame, kick: &SimKick) {
+        if let Some(last) = self.truth.kicks.last()
+            && last.kicker == kick.robot
+            && kick.t_s - last.t_s < self.events.kick_refractory_s
+        {
+            return;
+        }
+        if let Some(flight) = self.flight.take() {
+            // Whoever kicks next controlled the ball first.
+            let outcome = self.controlled(flight.kick, kick.robot, truth);
+            self.close(flight.kick, outcome, Some(kick.robot));
+        }
+        let intent = self
+            .decisions
+            .iter()
+            .rev()
+            .take_while(|d| kick.t_s - d.t_s <= self.events.kick_refractory_s)
+            .find(|d| d.robot == kick.robot)
+            .and_then(|d| d.intent);
+        self.truth.kicks.push(TrueKick {
+            t_s: kick.t_s,
+            kicker: kick.robot,
+            intent,
+            speed_mps: kick.vel.norm(),
+            outcome: None,
+            receiver: None,
+        });
+        self.flight = Some(Flight {
+            kick: self.truth.kicks.len() - 1,
+            touched: Vec::new(),
+            rest_since: None,
+        });
+    }
+
+    fn is_shot(&self, kick: usize) -> bool {
+        self.truth.kicks[kick].intent == Some(Intent::Shot)
+    }
+
+    /// The outcome when `robot` controls the ball after `kick`.
+    fn controlled(&self, kick: usize, robot: RobotKey, truth: &Frame) -> KickOutcome {
+        let kicker = self.truth.kicks[kick].kicker;
+        if robot == kicker {
+            KickOutcome::Stopped
+        } else if robot.team == kicker.team {
+            KickOutcome::Completed
+        } else if self.is_shot(kick) {
+            let keeper = match robot.team {
+                Team::Yellow => truth.referee.yellow_goalkeeper,
+                Team::Blue => truth.referee.blue_goalkeeper,
+            };
+            if robot.id == keeper {
+                KickOutcome::Saved
+            } else {
+                KickOutcome::Blocked
+            }
+        } else {
+            KickOutcome::Intercepted
+        }
+    }
+
+    fn close(&mut self, kick: usize, outcome: KickOutcome, receiver: Option<RobotKey>) {
+        let k = &mut self.truth.kicks[kick];
+        k.outcome = Some(outcome);
+        k.receiver = receiver;
+    }
+
+    /// Follows the open kick's ball on the true contacts.
+    fn follow(&mut self, truth: &Frame, touches: &[RobotKey], on_bar: &[RobotKey]) {
+        let Some(mut flight) = self.flight.take() else {
+            return;
+        };
+        let Some(ball) = truth.ball else {
+            self.flight = Some(flight);
+            return;
+        };
+        let kick = &self.truth.kicks[flight.kick];
+        let (kicker, since) = (kick.kicker, truth.t_s - kick.t_s);
+        let counts = |r: &RobotKey| *r != kicker || since > self.events.kicker_blind_s;
+        for &robot in touches.iter().filter(|r| counts(r)) {
+            if !flight.touched.iter().any(|(r, _)| *r == robot) {
+                flight.touched.push((robot, truth.t_s));
+            }
+        }
+        let reach = truth.geometry.max_robot_radius_m
+            + truth.geometry.ball_radius_m
+            + self.events.hold_keep_margin_m;
+        let resting = ball.vel.norm() < self.events.ball_rest_speed_mps;
+        let controller = on_bar.iter().copied().find(|r| counts(r)).or_else(|| {
+            flight
+                .touched
+                .iter()
+                .find(|(r, t)| {
+                    resting
+                        && truth.t_s - t <= self.events.reception_window_s
+                        && truth
+                            .robot(*r)
+                            .is_some_and(|s| (s.pos - ball.pos).norm() <= reach)
+                })
+                .map(|(r, _)| *r)
+        });
+        let first_touch = flight.touched.first().map(|(r, _)| *r);
+        let shot = self.is_shot(flight.kick);
+        let positive = truth.referee.positive_half.unwrap_or(Team::Blue);
+        let end = if let Some(robot) = controller {
+            Some((self.controlled(flight.kick, robot, truth), Some(robot)))
+        } else if scorer(ball.pos, &truth.geometry, positive) == Some(kicker.team) && shot {
+            Some((KickOutcome::Goal, first_touch))
+        } else if is_out(ball.pos, &truth.geometry) {
+            let outcome = match (shot, first_touch) {
+                (true, _) => KickOutcome::Missed,
+                (false, Some(_)) => KickOutcome::Deflected,
+                (false, None) => KickOutcome::Out,
+            };
+            Some((outcome, first_touch))
+        } else if !truth.referee.running {
+            Some((KickOutcome::Stopped, first_touch))
+        } else {
+            if resting {
+                flight.rest_since.get_or_insert(truth.t_s);
+            } else {
+                flight.rest_since = None;
+            }
+            flight
+                .rest_since
+                .filter(|t| truth.t_s - t >= self.events.rest_timeout_s)
+                .map(|_| {
+                    let outcome = if first_touch.is_some() {
+                        KickOutcome::Deflected
+                    } else {
+                        KickOutcome::Stopped
+                    };
+                    (outcome, first_touch)
+                })
+        };
+        match end {
+            Some((outcome, receiver)) => self.close(flight.kick, outcome, receiver),
+            None => self.flight = Some(flight),
+        }
+    }
+
+    /// Ends the game: closes what is open and annotates every possession.
+    pub fn finish(mut self) -> GameTruth {
+        self.detector.finish(&mut self.scratch);
+        self.collect();
+        if let Some(flight) = self.flight.take() {
+            self.close(flight.kick, KickOutcome::Stopped, None);
+        }
+        let possessions = std::mem::take(&mut self.possessions);
+        self.truth.possessions = possessions.into_iter().map(|p| self.annotate(p)).collect();
+        self.truth
+    }
+
+    fn annotate(&self, possession: Possession) -> TruePossession {
+        let robot = possession.robot;
+        let mine: Vec<&GameDecision> = self.decisions.iter().filter(|d| d.robot == robot).collect();
+        let anchor = self.anchor(&possession, &mine);
+        let during: Vec<&GameDecision> = mine
+            .iter()
+            .copied()
+            .filter(|d| {
+                d.t_s >= anchor - TICK_SLACK_S && d.t_s <= possession.t_end_s + TICK_SLACK_S
+            })
+            .collect();
+        let choice = during
+            .iter()
+            .find(|d| d.behaviour == Behaviour::Sda)
+            .and_then(|d| {
+                Some(TrueChoice {
+                    skill: d.chosen?,
+                    evaluation: d.evaluation?,
+                    aligned: d.aligned?,
+                    threat: d.threat?,
+                })
+            });
+        let kick = self.truth.kicks.iter().position(|k| {
+            k.kicker == robot
+                && possession.end == crate::events::PossessionEnd::Kick
+                && (k.t_s - possession.t_end_s).abs() <= KICK_MATCH_S
+        });
+        let at_kick = kick.and_then(|i| {
+            let t = self.truth.kicks[i].t_s;
+            mine.iter().rev().find(|d| d.t_s <= t + TICK_SLACK_S)
+        });
+        let skill = at_kick
+            .and_then(|d| behaviour_skill(d))
+            .or_else(|| longest_skill(&during));
+        TruePossession {
+            possession,
+            skill,
+            choice,
+            kick,
+        }
+    }
+
+    /// When the labeller evaluates a possession's start: a loose ball's from the approach
+    /// (the robot's SDA ticks running up to the take without a break), others at the start.
+    fn anchor(&self, possession: &Possession, mine: &[&GameDecision]) -> f64 {
+        if possession.start != PossessionStart::Collected {
+            return possession.t_start_s;
+        }
+        let mut anchor = possession.t_start_s;
+        for d in mine
+            .iter()
+            .rev()
+            .skip_while(|d| d.t_s > possession.t_start_s)
+        {
+            if d.behaviour != Behaviour::Sda || anchor - d.t_s > STINT_GAP_S {
+                break;
+            }
+            anchor = d.t_s;
+        }
+        anchor
+    }
+}
+
+/// A tick's slack (s) when matching times to decisions: one 60 Hz frame and a bit.
+const TICK_SLACK_S: f64 = 0.02;
+/// Most time (s) between two ticks of one continuous SDA stint: two 60 Hz frames.
+const STINT_GAP_S: f64 = 0.035;
+/// A true kick ends the possession whose end lies within this (s) of it: the events' kick
+/// time is fitted back to when the ball left the robot, within the 0.1 s refractory period.
+const KICK_MATCH_S: f64 = 0.1;
+
+/// The skill a decision stands for (see [`TruePossession::skill`]).
+fn behaviour_skill(d: &GameDecision) -> Option<Skill> {
+    match d.behaviour {
+        Behaviour::Sda => d.skill,
+        Behaviour::ClearBall => Some(Skill::AlignNonDribbling),
+        Behaviour::DriveToBall => Some(Skill::DribblingMove),
+        _ => None,
+    }
+}
+
+/// The skill with the most ticks (ties: the later one in [`Skill::ALL`]).
+fn longest_skill(decisions: &[&GameDecision]) -> Option<Skill> {
+    let mut counts = [0usize; 4];
+    for d in decisions {
+        if let Some(skill) = behaviour_skill(d) {
+            counts[Skill::ALL
+                .iter()
+                .position(|s| *s == skill)
+                .expect("one of ALL")] += 1;
+        }
+    }
+    let (i, n) = counts
+        .iter()
+        .enumerate()
+        .max_by_key(|(i, n)| (**n, *i))
+        .expect("four counts");
+    (*n > 0).then(|| Skill::ALL[i])
+}
+
+/// The sign of x toward the goal `team` attacks in `frame`.
+pub fn attack_sign_of(frame: &Frame, team: Team) -> f64 {
+    super::teams::attack_sign(team, frame.referee.positive_half.unwrap_or(Team::Blue))
+}
+
+/// P (eq. 2) and A (eq. 1) of `robot` at `pos` with the ball at `ball` and p_t, on `frame`'s
+/// opponents, with the labeller's thresholds: what the validation computes on both the true
+/// and the perceived frames.
+pub fn predicates(
+    frame: &Frame,
+    robot: RobotKey,
+    pos: Vector2<f64>,
+    ball: Vector2<f64>,
+    p_t: Vector2<f64>,
+    config: &LabelConfig,
+) -> (bool, bool) {
+    let d_rho = (pos - ball).norm();
+    let d_t = frame
+        .team(robot.team.opponent())
+        .map(|r| (r.pos - ball).norm())
+        .fold(f64::INFINITY, f64::min);
+    let threat = possession_threat(d_rho, d_t, config.m_enter, config.m_exit_m);
+    let aligned = aligned(pos, ball, p_t, config.epsilon_a, config.epsilon_d_m);
+    (threat, aligned)
+}
