@@ -200,12 +200,14 @@ mod tests {
     #[test]
     fn the_game_starts_stopped_and_kicks_off_on_the_true_clock() {
         let game = play(7);
-        // Halves of 6 s: STOP 3 s + PREPARE 1 s, play to 6 s, half-time 5 s, STOP 3 s and
-        // PREPARE 1 s to 15 s, when the second half is already over (12 s): it ends within
-        // two frames.
-        let expected = 2.0 * (referee::STOP_S + referee::PREPARE_S) + 6.0 + referee::HALF_TIME_S;
+        // Halves of 6 s on the game clock: STOP 3 s + PREPARE 1 s, play to 6 s, half-time 5 s,
+        // STOP 3 s and PREPARE 1 s to 15 s, when the second half (to 12 s) is already over.
+        // Each of the six phase changes happens at the first frame at or after its time: up to
+        // six frames late.
+        let expected = 6.0 + referee::HALF_TIME_S + referee::STOP_S + referee::PREPARE_S;
+        let late = game.duration_s - expected;
         assert!(
-            (game.duration_s - expected).abs() < 2.0 / 60.0,
+            (0.0..=6.0 / 60.0 + 1e-9).contains(&late),
             "{}",
             game.duration_s
         );

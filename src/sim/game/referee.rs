@@ -182,9 +182,13 @@ impl RefereeFlow {
         self.phase == Phase::Over
     }
 
-    /// Whether the teams are stopped (STOP or half-time): they take their restart spots.
+    /// Whether the teams wait at their restart spots (STOP, PREPARE_KICKOFF until
+    /// NORMAL_START, half-time): nobody may touch the ball.
     pub fn stopped(&self) -> bool {
-        matches!(self.phase, Phase::Stop { .. } | Phase::HalfTime { .. })
+        matches!(
+            self.phase,
+            Phase::Stop { .. } | Phase::Prepare { .. } | Phase::HalfTime { .. }
+        )
     }
 
     fn give(&mut self, command: Command) {
