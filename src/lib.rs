@@ -20,4 +20,5 @@ pub mod pipeline;
 pub mod proto;
 pub mod sim;
 pub mod stats;
+pub mod validation;
 pub mod world;

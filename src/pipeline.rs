@@ -163,6 +163,19 @@ pub fn label_log(
     config: &Config,
     on_progress: &mut dyn FnMut(u64, Option<u64>),
 ) -> anyhow::Result<LabelRun> {
+    label_log_observed(path, options, config, on_progress, &mut |_| {}, &mut |_| {})
+}
+
+/// [`label_log`], also handing every frame of the world model and every event the detector
+/// settled to the caller, as the labeller sees them (`validate` compares them with the truth).
+pub fn label_log_observed(
+    path: &Path,
+    options: &OpenOptions,
+    config: &Config,
+    on_progress: &mut dyn FnMut(u64, Option<u64>),
+    on_frame: &mut dyn FnMut(&Frame),
+    on_event: &mut dyn FnMut(&Event),
+) -> anyhow::Result<LabelRun> {
     let mut detector = EventDetector::new(config.events.clone());
     let mut labeler = Labeler::new(
         match_name(path),
@@ -182,6 +195,7 @@ pub fn label_log(
         on_progress,
         &mut |_| {},
         &mut |frame| {
+            on_frame(&frame);
             detector.push(&frame, &mut events);
             if !frame.referee.yellow_name.is_empty() {
                 teams = (
@@ -191,12 +205,14 @@ pub fn label_log(
             }
             labeler.push_frame(frame);
             for event in events.drain(..) {
+                on_event(&event);
                 labeler.push_event(&event);
             }
         },
     )?;
     detector.finish(&mut events);
     for event in events.drain(..) {
+        on_event(&event);
         labeler.push_event(&event);
     }
     analysis.extend(gap_warnings(&detector));

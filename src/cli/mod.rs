@@ -21,6 +21,7 @@ mod report;
 mod simulate;
 mod simulate_external;
 mod simulate_game;
+mod validate;
 
 use std::io::{self, IsTerminal as _};
 use std::path::PathBuf;
@@ -105,6 +106,11 @@ enum Command {
     /// Run the paper's passing-with-marking experiments (EXP1, EXP2, Table 4) in the embedded
     /// simulator on the executor's skills and print its Tables 2–4 beside the paper's counts.
     Simulate(simulate::SimulateArgs),
+    /// Check the labeller against a simulated free-play game whose decisions are known: play
+    /// it, record it, re-label the recording from its rendered vision and report agreement with
+    /// the executor's truth (P, A, maneuvers, SDA, kicks, pass outcomes, possessions, Table 1);
+    /// exit code 1 when a target is missed. See docs/validation.md.
+    Validate(validate::ValidateArgs),
     /// Run the executor for one robot on network vision (multicast or unicast), sending its
     /// commands to grSim, the ER-Force simulator or a base station over the SSL simulation
     /// protocol; optionally record everything (SSL log + MCAP with the decisions). Ctrl-C stops
@@ -281,6 +287,7 @@ pub fn main() -> ExitCode {
         Command::Compare(args) => compare::run(&context, args),
         Command::FitThreat(args) => fit_threat::run(&context, args),
         Command::Simulate(args) => simulate::run(&context, args),
+        Command::Validate(args) => validate::run(&context, args),
         Command::Live(args) => live::run(&context, args),
         Command::Completions(args) => completions::completions(args),
         Command::Man(args) => completions::man(args),

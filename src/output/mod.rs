@@ -11,3 +11,4 @@ pub mod report;
 pub mod sim_table;
 pub mod threat_table;
 pub mod timeline;
+pub mod validation_table;

@@ -92,6 +92,25 @@ pub struct GameTruth {
     pub kicks: Vec<TrueKick>,
     pub possessions: Vec<TruePossession>,
     pub frames: Vec<FrameTruth>,
+    /// Which team defended the positive half from when (s), in time order.
+    pub positive_half: Vec<(f64, Team)>,
+}
+
+impl GameTruth {
+    /// Which team defended the positive half at `t_s`.
+    pub fn positive_half_at(&self, t_s: f64) -> Team {
+        self.positive_half
+            .iter()
+            .take_while(|(from, _)| *from <= t_s)
+            .last()
+            .or(self.positive_half.first())
+            .map_or(Team::Blue, |(_, team)| *team)
+    }
+}
+
+/// The sign of x toward the goal `team` attacked at `t_s`.
+pub fn attack_sign_of_team(team: Team, t_s: f64, truth: &GameTruth) -> f64 {
+    super::teams::attack_sign(team, truth.positive_half_at(t_s))
 }
 
 #[derive(Clone, Debug)]
@@ -143,6 +162,15 @@ impl TruthRecorder {
 
     /// Takes the true frame after a physics frame and what happened in it.
     pub fn push(&mut self, truth: &Frame, facts: StepFacts<'_>) {
+        let half = truth.referee.positive_half.unwrap_or(Team::Blue);
+        if self
+            .truth
+            .positive_half
+            .last()
+            .is_none_or(|(_, h)| *h != half)
+        {
+            self.truth.positive_half.push((truth.t_s, half));
+        }
         self.per_frame(truth, facts.decisions);
         self.decisions.extend_from_slice(facts.decisions);
         for kick in facts.kicks {

@@ -1,0 +1,193 @@
+//! `validate`'s report as a table for the terminal, as markdown (`docs/validation.md`'s form)
+//! or as JSON (one object, the fields of [`ValidationReport`]).
+
+use std::io::{self, Write};
+
+use crate::validation::ValidationReport;
+use crate::validation::matching::Confusion;
+
+/// The output formats of `validate`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum ValidationFormat {
+    #[default]
+    Table,
+    Json,
+    Markdown,
+}
+
+fn figure(value: Option<f64>) -> String {
+    value.map_or_else(|| "n/a".to_owned(), |v| format!("{v:.3}"))
+}
+
+/// The figures with their counts and targets, one line each: (metric, value, counts, target).
+fn lines(r: &ValidationReport) -> Vec<(String, String, String, String)> {
+    let target = |metric: &str| {
+        r.targets
+            .iter()
+            .find(|t| t.metric == metric)
+            .map_or_else(String::new, |t| {
+                format!("≥ {:.2} {}", t.target, if t.met { "met" } else { "MISSED" })
+            })
+    };
+    let row = |name: &str, value: Option<f64>, counts: String| {
+        (name.to_owned(), figure(value), counts, target(name))
+    };
+    vec![
+        row(
+            "p_frame_agreement",
+            r.p_frame_agreement,
+            format!("{} frames", r.frames_compared),
+        ),
+        row(
+            "a_frame_agreement",
+            r.a_frame_agreement,
+            format!("{} frames", r.frames_compared),
+        ),
+        row(
+            "maneuver_accuracy",
+            r.maneuver_accuracy,
+            format!(
+                "{} possessions",
+                r.maneuver_confusion.counts.iter().flatten().sum::<u64>()
+            ),
+        ),
+        row(
+            "sda_accuracy",
+            r.sda_accuracy,
+            format!(
+                "{} possessions",
+                r.sda_confusion.counts.iter().flatten().sum::<u64>()
+            ),
+        ),
+        row(
+            "kick_precision",
+            r.kick_precision,
+            format!("{}/{}", r.kicks_matched, r.kicks_detected),
+        ),
+        row(
+            "kick_recall",
+            r.kick_recall,
+            format!("{}/{}", r.kicks_matched, r.kicks_true),
+        ),
+        row(
+            "kick_target_accuracy",
+            r.kick_target_accuracy,
+            format!("{} kicks", r.kicks_true),
+        ),
+        row(
+            "pass_outcome_accuracy",
+            r.pass_outcome_accuracy,
+            format!("{} passes", r.passes_true),
+        ),
+        row(
+            "possession_precision",
+            r.possession_precision,
+            format!("{}/{}", r.possessions_matched, r.possessions_labelled),
+        ),
+        row(
+            "possession_recall",
+            r.possession_recall,
+            format!("{}/{}", r.possessions_matched, r.possessions_true),
+        ),
+        (
+            "table1_cells_within".to_owned(),
+            format!("{}/{}", r.table1_cells_within, r.table1_cells),
+            "max(1, 10 %)".to_owned(),
+            target("table1_cells_within_share"),
+        ),
+    ]
+}
+
+fn write_confusion(
+    out: &mut dyn Write,
+    title: &str,
+    c: &Confusion,
+    markdown: bool,
+) -> io::Result<()> {
+    if markdown {
+        writeln!(out, "\n{title} (rows: truth; columns: labelled)\n")?;
+        writeln!(out, "| | {} |", c.columns.join(" | "))?;
+        writeln!(out, "|---|{}", "---|".repeat(c.columns.len()))?;
+        for (name, row) in c.rows.iter().zip(&c.counts) {
+            let cells: Vec<String> = row.iter().map(u64::to_string).collect();
+            writeln!(out, "| {name} | {} |", cells.join(" | "))?;
+        }
+    } else {
+        writeln!(out, "\n{title} (rows: truth; columns: labelled)")?;
+        write!(out, "{:<8}", "")?;
+        for column in &c.columns {
+            write!(out, "{column:>10}")?;
+        }
+        writeln!(out)?;
+        for (name, row) in c.rows.iter().zip(&c.counts) {
+            write!(out, "{name:<8}")?;
+            for n in row {
+                write!(out, "{n:>10}")?;
+            }
+            writeln!(out)?;
+        }
+    }
+    Ok(())
+}
+
+/// Writes the report in `format`.
+pub fn write_report(
+    out: &mut dyn Write,
+    format: ValidationFormat,
+    r: &ValidationReport,
+) -> io::Result<()> {
+    if format == ValidationFormat::Json {
+        serde_json::to_writer_pretty(&mut *out, r)?;
+        return writeln!(out);
+    }
+    let markdown = format == ValidationFormat::Markdown;
+    let header = format!(
+        "validate: seed {}, {} simulated minutes, ssl-skills {}",
+        r.seed, r.minutes, r.version
+    );
+    if markdown {
+        writeln!(out, "{header}\n")?;
+        writeln!(out, "| metric | value | counts | target |")?;
+        writeln!(out, "|---|---|---|---|")?;
+        for (name, value, counts, target) in lines(r) {
+            writeln!(out, "| `{name}` | {value} | {counts} | {target} |")?;
+        }
+    } else {
+        writeln!(out, "{header}")?;
+        for (name, value, counts, target) in lines(r) {
+            writeln!(out, "{name:<24}{value:>8}  {counts:<18}{target}")?;
+        }
+    }
+    write_confusion(out, "Maneuver", &r.maneuver_confusion, markdown)?;
+    write_confusion(out, "SDA at the start", &r.sda_confusion, markdown)?;
+    write_confusion(out, "Kick target", &r.kick_target_confusion, markdown)?;
+    let off: Vec<String> = r
+        .table1
+        .iter()
+        .filter(|c| !c.within)
+        .map(|c| {
+            format!(
+                "{} {} {}: truth {}, labelled {}",
+                c.team, c.skill, c.column, c.truth, c.labelled
+            )
+        })
+        .collect();
+    writeln!(out)?;
+    if off.is_empty() {
+        writeln!(out, "Table 1: every cell within max(1, 10 %) of the truth")?;
+    } else {
+        writeln!(out, "Table 1 cells outside max(1, 10 %):")?;
+        for line in off {
+            writeln!(out, "{}{line}", if markdown { "- " } else { "  " })?;
+        }
+    }
+    writeln!(
+        out,
+        "\n{}",
+        if r.all_targets_met {
+            "every target met"
+        } else {
+            "targets missed (exit code 1)"
+        }
+    )
+}

@@ -1,0 +1,374 @@
+//! The labeller checked against a game whose decisions are known: what `ssl-skills validate`
+//! reports. The truth comes from the embedded simulator and the executor
+//! ([`crate::sim::game::truth::GameTruth`]); the other side is what the normal label pipeline
+//! made of the game's recording (frames of the world model from the rendered vision, the
+//! detector's kicks, the labelled possessions). Stage beside `stats`: it uses events, labels
+//! and stats types and the truth's, and does no I/O (the CLI records and re-reads the game).
+//!
+//! Every figure is a share of the truth's items (recall-like) or of the labeller's
+//! (precision); see `docs/validation.md` for the definitions and the targets (issue #15).
+
+pub mod matching;
+pub mod table1;
+
+use serde::Serialize;
+
+use crate::events::{Kick, KickOutcome, KickTarget};
+use crate::labels::{LabelConfig, PossessionLabel};
+use crate::sim::game::teams::Intent;
+use crate::sim::game::truth::{FrameTruth, GameTruth, TargetRef, predicates};
+use crate::world::{Frame, RobotKey, Team};
+use matching::{Confusion, KICK_MATCH_S, POSSESSION_MATCH_S, Timed, match_items, ratio};
+
+/// Per-frame P and A: the true frame matches the perceived frame of the same capture time
+/// within half a 60 Hz frame.
+const FRAME_MATCH_S: f64 = 0.5 / 60.0;
+
+/// Compares P and A of every SDA robot on the perceived frames with their true values, frame
+/// by frame, as the perceived frames stream past.
+#[derive(Debug)]
+pub struct FrameComparer<'a> {
+    truth: &'a [FrameTruth],
+    next: usize,
+    /// Simulated time minus the recording's frame time (s).
+    offset_s: f64,
+    config: LabelConfig,
+    pub compared: u64,
+    pub threat_agree: u64,
+    pub aligned_agree: u64,
+}
+
+impl<'a> FrameComparer<'a> {
+    pub fn new(truth: &'a [FrameTruth], offset_s: f64, config: LabelConfig) -> Self {
+        FrameComparer {
+            truth,
+            next: 0,
+            offset_s,
+            config,
+            compared: 0,
+            threat_agree: 0,
+            aligned_agree: 0,
+        }
+    }
+
+    /// Sets the simulated time minus the recording's frame time (s).
+    pub fn set_offset(&mut self, offset_s: f64) {
+        self.offset_s = offset_s;
+    }
+
+    /// One perceived frame (in time order). A truth entry with no perceived frame counts as
+    /// compared when the first later frame passes it, and disagrees on both.
+    pub fn push(&mut self, frame: &Frame) {
+        let t = frame.t_s + self.offset_s;
+        while let Some(entry) = self.truth.get(self.next) {
+            if entry.t_s > t + FRAME_MATCH_S {
+                break;
+            }
+            self.next += 1;
+            self.compared += 1;
+            if entry.t_s < t - FRAME_MATCH_S {
+                continue;
+            }
+            if let Some((threat, aligned)) = self.perceived(frame, entry) {
+                self.threat_agree += u64::from(threat == entry.threat);
+                self.aligned_agree += u64::from(aligned == entry.aligned);
+            }
+        }
+    }
+
+    fn perceived(&self, frame: &Frame, entry: &FrameTruth) -> Option<(bool, bool)> {
+        let me = frame.robot(entry.robot)?;
+        let ball = frame.ball?;
+        let p_t = match entry.target {
+            TargetRef::Robot(key) => frame.robot(key)?.pos,
+            TargetRef::Goal(sign) => {
+                nalgebra::Vector2::new(sign * frame.geometry.field_length_m / 2.0, 0.0)
+            }
+        };
+        Some(predicates(
+            frame,
+            entry.robot,
+            me.pos,
+            ball.pos,
+            p_t,
+            &self.config,
+        ))
+    }
+}
+
+/// What the labeller made of the recording, on the simulated clock.
+#[derive(Clone, Debug)]
+pub struct Labelled {
+    /// The detector's kicks.
+    pub kicks: Vec<Kick>,
+    pub labels: Vec<PossessionLabel>,
+    /// Simulated time minus the recording's time (s).
+    pub offset_s: f64,
+}
+
+/// One checked target.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct TargetCheck {
+    pub metric: &'static str,
+    pub value: Option<f64>,
+    pub target: f64,
+    /// Met: the value is known and at least the target.
+    pub met: bool,
+}
+
+/// Everything `validate` reports (the JSON has exactly these fields).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ValidationReport {
+    pub seed: u64,
+    pub minutes: f64,
+    /// `ssl-skills` version (and commit, when built from git).
+    pub version: String,
+    pub frames_compared: u64,
+    pub p_frame_agreement: Option<f64>,
+    pub a_frame_agreement: Option<f64>,
+    pub possessions_true: u64,
+    pub possessions_labelled: u64,
+    pub possessions_matched: u64,
+    pub possession_precision: Option<f64>,
+    pub possession_recall: Option<f64>,
+    /// Over true possessions with an executed skill; unmatched count as wrong.
+    pub maneuver_accuracy: Option<f64>,
+    pub maneuver_confusion: Confusion,
+    /// Over true possessions the SDA started; unmatched count as wrong.
+    pub sda_accuracy: Option<f64>,
+    pub sda_confusion: Confusion,
+    pub kicks_true: u64,
+    pub kicks_detected: u64,
+    pub kicks_matched: u64,
+    pub kick_precision: Option<f64>,
+    pub kick_recall: Option<f64>,
+    /// Pass / shot / clear of every true kick (unmatched count as wrong).
+    pub kick_target_accuracy: Option<f64>,
+    pub kick_target_confusion: Confusion,
+    pub passes_true: u64,
+    /// The detected outcome of every true pass with a known outcome (unmatched count as wrong).
+    pub pass_outcome_accuracy: Option<f64>,
+    pub table1_cells: u64,
+    pub table1_cells_within: u64,
+    pub table1: Vec<table1::Cell>,
+    pub targets: Vec<TargetCheck>,
+    pub all_targets_met: bool,
+}
+
+/// The issue's targets (#15): P and A per frame ≥ 0.98, maneuver and SDA ≥ 0.90, kicks
+/// (precision and recall) ≥ 0.98, pass outcome ≥ 0.98; Table 1 is checked cell by cell.
+pub const TARGETS: [(&str, f64); 8] = [
+    ("p_frame_agreement", 0.98),
+    ("a_frame_agreement", 0.98),
+    ("maneuver_accuracy", 0.90),
+    ("sda_accuracy", 0.90),
+    ("kick_precision", 0.98),
+    ("kick_recall", 0.98),
+    ("pass_outcome_accuracy", 0.98),
+    ("table1_cells_within_share", 1.0),
+];
+
+pub(crate) fn intent_target(intent: Option<Intent>) -> KickTarget {
+    match intent {
+        Some(Intent::Pass { .. }) => KickTarget::Pass,
+        Some(Intent::Shot) => KickTarget::Shot,
+        Some(Intent::Clear) | None => KickTarget::Clear,
+    }
+}
+
+fn target_confusion() -> Confusion {
+    let rows: Vec<String> = ["pass", "shot", "clear"].map(String::from).to_vec();
+    let mut columns = rows.clone();
+    columns.push("unmatched".to_owned());
+    Confusion {
+        counts: vec![vec![0; columns.len()]; rows.len()],
+        rows,
+        columns,
+    }
+}
+
+fn target_index(target: KickTarget) -> usize {
+    match target {
+        KickTarget::Pass => 0,
+        KickTarget::Shot => 1,
+        KickTarget::Clear => 2,
+    }
+}
+
+fn label_robot(label: &PossessionLabel) -> Option<RobotKey> {
+    let team = match label.team_color.as_str() {
+        "yellow" => Team::Yellow,
+        "blue" => Team::Blue,
+        _ => return None,
+    };
+    Some(RobotKey {
+        team,
+        id: label.robot_id,
+    })
+}
+
+/// Identifies the run in the report.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunInfo {
+    pub seed: u64,
+    pub minutes: f64,
+    pub version: String,
+}
+
+/// Compares the labeller's view with the truth; `frames` is the finished [`FrameComparer`].
+pub fn compare(
+    run: &RunInfo,
+    truth: &GameTruth,
+    labelled: &Labelled,
+    frames: &FrameComparer<'_>,
+) -> ValidationReport {
+    let offset = labelled.offset_s;
+    // Kicks.
+    let true_kicks: Vec<Timed> = truth
+        .kicks
+        .iter()
+        .map(|k| Timed {
+            robot: k.kicker,
+            t_s: k.t_s,
+            t2_s: None,
+        })
+        .collect();
+    let found_kicks: Vec<Timed> = labelled
+        .kicks
+        .iter()
+        .map(|k| Timed {
+            robot: k.kicker,
+            t_s: k.t_s + offset,
+            t2_s: None,
+        })
+        .collect();
+    let kick_match = match_items(&true_kicks, &found_kicks, KICK_MATCH_S);
+    let kicks_matched = kick_match.iter().flatten().count() as u64;
+    let mut kick_target_confusion = target_confusion();
+    let (mut passes, mut pass_right) = (0u64, 0u64);
+    for (kick, found) in truth.kicks.iter().zip(&kick_match) {
+        let found = found.map(|j| &labelled.kicks[j]);
+        let row = target_index(intent_target(kick.intent));
+        let column = found.map_or(3, |k| target_index(k.target));
+        kick_target_confusion.counts[row][column] += 1;
+        if let (Some(Intent::Pass { .. }), Some(outcome)) = (kick.intent, kick.outcome)
+            && outcome != KickOutcome::Gap
+        {
+            passes += 1;
+            pass_right += u64::from(found.is_some_and(|k| k.outcome == outcome));
+        }
+    }
+    let target_right: u64 = (0..3).map(|i| kick_target_confusion.counts[i][i]).sum();
+    // Possessions.
+    let true_possessions: Vec<Timed> = truth
+        .possessions
+        .iter()
+        .map(|p| Timed {
+            robot: p.possession.robot,
+            t_s: p.possession.t_start_s,
+            t2_s: Some(p.possession.t_end_s),
+        })
+        .collect();
+    let label_items: Vec<Option<Timed>> = labelled
+        .labels
+        .iter()
+        .map(|l| {
+            Some(Timed {
+                robot: label_robot(l)?,
+                t_s: l.t_start_s + offset,
+                t2_s: Some(l.t_end_s + offset),
+            })
+        })
+        .collect();
+    // Labels without a colour cannot match; they still count as labelled.
+    let found_possessions: Vec<Timed> = label_items
+        .iter()
+        .map(|t| {
+            t.unwrap_or(Timed {
+                robot: RobotKey {
+                    team: Team::Yellow,
+                    id: u32::MAX,
+                },
+                t_s: f64::NAN,
+                t2_s: None,
+            })
+        })
+        .collect();
+    let possession_match = match_items(&true_possessions, &found_possessions, POSSESSION_MATCH_S);
+    let possessions_matched = possession_match.iter().flatten().count() as u64;
+    let mut maneuver_confusion = Confusion::skills();
+    let mut sda_confusion = Confusion::skills();
+    for (p, found) in truth.possessions.iter().zip(&possession_match) {
+        let label = found.map(|j| &labelled.labels[j]);
+        if let Some(skill) = p.skill {
+            maneuver_confusion.push(skill, label.map(|l| l.maneuver));
+        }
+        if let Some(choice) = p.choice {
+            sda_confusion.push(choice.skill, label.map(|l| l.sda_skill_at_start));
+        }
+    }
+    let table1 = table1::compare(truth, &labelled.labels);
+    let within = table1.iter().filter(|c| c.within).count() as u64;
+    let cells = table1.len() as u64;
+    let mut report = ValidationReport {
+        seed: run.seed,
+        minutes: run.minutes,
+        version: run.version.clone(),
+        frames_compared: frames.compared,
+        p_frame_agreement: ratio(frames.threat_agree, frames.compared),
+        a_frame_agreement: ratio(frames.aligned_agree, frames.compared),
+        possessions_true: truth.possessions.len() as u64,
+        possessions_labelled: labelled.labels.len() as u64,
+        possessions_matched,
+        possession_precision: ratio(possessions_matched, labelled.labels.len() as u64),
+        possession_recall: ratio(possessions_matched, truth.possessions.len() as u64),
+        maneuver_accuracy: maneuver_confusion.accuracy(),
+        maneuver_confusion,
+        sda_accuracy: sda_confusion.accuracy(),
+        sda_confusion,
+        kicks_true: truth.kicks.len() as u64,
+        kicks_detected: labelled.kicks.len() as u64,
+        kicks_matched,
+        kick_precision: ratio(kicks_matched, labelled.kicks.len() as u64),
+        kick_recall: ratio(kicks_matched, truth.kicks.len() as u64),
+        kick_target_accuracy: ratio(target_right, truth.kicks.len() as u64),
+        kick_target_confusion,
+        passes_true: passes,
+        pass_outcome_accuracy: ratio(pass_right, passes),
+        table1_cells: cells,
+        table1_cells_within: within,
+        table1,
+        targets: Vec::new(),
+        all_targets_met: false,
+    };
+    report.targets = TARGETS
+        .iter()
+        .map(|&(metric, target)| {
+            let value = report.metric(metric);
+            TargetCheck {
+                metric,
+                value,
+                target,
+                met: value.is_some_and(|v| v >= target),
+            }
+        })
+        .collect();
+    report.all_targets_met = report.targets.iter().all(|t| t.met);
+    report
+}
+
+impl ValidationReport {
+    fn metric(&self, name: &str) -> Option<f64> {
+        match name {
+            "p_frame_agreement" => self.p_frame_agreement,
+            "a_frame_agreement" => self.a_frame_agreement,
+            "maneuver_accuracy" => self.maneuver_accuracy,
+            "sda_accuracy" => self.sda_accuracy,
+            "kick_precision" => self.kick_precision,
+            "kick_recall" => self.kick_recall,
+            "pass_outcome_accuracy" => self.pass_outcome_accuracy,
+            "table1_cells_within_share" => ratio(self.table1_cells_within, self.table1_cells),
+            _ => None,
+        }
+    }
+}
