@@ -1,11 +1,13 @@
-"""Reads MCAP files written by `ssl-skills convert` with the independent Python readers
+"""Reads MCAP files written by `ssl-skills convert` (and `simulate game`) with the independent Python readers
 (`mcap`, `mcap-protobuf-support`) and checks them against `ssl-skills info --format json`.
 
 Usage: mcap_interop.py INFO_JSON MCAP [INFO_JSON MCAP ...]
 
 Every message of a protobuf channel is decoded with the schema embedded in the file (the
 FileDescriptorSet in the channel's schema record, through mcap_protobuf's DecoderFactory); raw
-channels (`/ssl_log/type_<id>`, no schema) are counted. Per-topic counts must equal the
+channels (`/ssl_log/type_<id>`, no schema) are counted; JSON channels (the game's
+`/ssl_skills/decisions`) must carry a `jsonschema` schema that parses, and every message must
+parse as JSON with the fields that schema names. Per-topic counts must equal the
 `channels` of the info JSON, and some decoded fields must be sane. Exits non-zero on any failure.
 """
 
@@ -26,11 +28,23 @@ def check(info_path, mcap_path):
     cameras = set()
     tracker_sources = set()
     decoders = {}
+    json_schemas = {}
     factory = DecoderFactory()
     with open(mcap_path, "rb") as f:
         reader = make_reader(f)
         for schema, channel, message in reader.iter_messages():
             counts[channel.topic] += 1
+            if channel.message_encoding == "json":
+                assert schema is not None and schema.encoding == "jsonschema", channel.topic
+                fields = json_schemas.setdefault(
+                    schema.id, set(json.loads(schema.data)["properties"])
+                )
+                decoded = json.loads(message.data)
+                assert fields >= set(decoded) and {"t_s", "robot", "behaviour"} <= set(decoded), (
+                    channel.topic,
+                    decoded,
+                )
+                continue
             if channel.message_encoding != "protobuf":
                 assert schema is None, f"{channel.topic}: raw channel with a schema"
                 assert channel.metadata.get("ssl_log_type"), channel.topic

@@ -49,3 +49,6 @@ mod it_threat;
 
 #[path = "it_kick_speed.rs"]
 mod it_kick_speed;
+
+#[path = "it_validate.rs"]
+mod it_validate;

@@ -1,0 +1,148 @@
+//! `validate` and `simulate game` at the process boundary: a short game validates, its JSON
+//! has every field the issue (#15) names with sane values, and the recording opens with the
+//! other subcommands.
+
+use crate::common::{code, run};
+
+/// The fields the issue asks of the JSON.
+const FIELDS: [&str; 16] = [
+    "seed",
+    "minutes",
+    "version",
+    "p_frame_agreement",
+    "a_frame_agreement",
+    "maneuver_accuracy",
+    "maneuver_confusion",
+    "sda_accuracy",
+    "sda_confusion",
+    "kick_precision",
+    "kick_recall",
+    "pass_outcome_accuracy",
+    "possession_precision",
+    "possession_recall",
+    "table1_cells",
+    "table1_cells_within",
+];
+
+#[test]
+fn a_short_validate_reports_every_field_and_its_recording_opens_everywhere() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("game.log");
+    let log_arg = log.to_str().unwrap();
+    // Half a simulated minute: the kick-off stoppage, play, half-time and a second kick-off.
+    let out = run(&[
+        "--quiet",
+        "validate",
+        "--minutes",
+        "0.5",
+        "--seed",
+        "3",
+        "--format",
+        "json",
+        "--record",
+        log_arg,
+    ]);
+    // 0 when every target is met, 1 when one is missed: either way a finished check.
+    assert!(
+        matches!(code(&out), 0 | 1),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for field in FIELDS {
+        assert!(report.get(field).is_some(), "no {field}");
+    }
+    assert_eq!(report["seed"], 3);
+    assert_eq!(report["minutes"], 0.5);
+    assert!(
+        report["version"]
+            .as_str()
+            .unwrap()
+            .starts_with(env!("CARGO_PKG_VERSION"))
+    );
+    // Shares lie in [0, 1] (or are null without anything to count).
+    for field in FIELDS.iter().filter(|f| {
+        f.ends_with("agreement")
+            || f.ends_with("accuracy")
+            || f.ends_with("precision")
+            || f.ends_with("recall")
+    }) {
+        if let Some(v) = report[field].as_f64() {
+            assert!((0.0..=1.0).contains(&v), "{field} = {v}");
+        }
+    }
+    // Every SDA tick of the game is compared: half a minute of play has thousands.
+    assert!(report["frames_compared"].as_u64().unwrap() > 600);
+    assert!(report["possessions_true"].as_u64().unwrap() >= 1);
+    // Two teams × (four skills + overall) × four columns, both tables having both teams.
+    let cells = report["table1_cells"].as_u64().unwrap();
+    assert_eq!(cells, 40);
+    assert!(report["table1_cells_within"].as_u64().unwrap() <= cells);
+    let met = report["targets"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .all(|t| t["met"] == true);
+    assert_eq!(report["all_targets_met"], met);
+    assert_eq!(code(&out) == 0, met);
+    // The recording reads back with every subcommand.
+    for args in [
+        vec!["info", log_arg],
+        vec![
+            "frames",
+            log_arg,
+            "--output",
+            dir.path().join("f.csv").to_str().unwrap(),
+        ],
+        vec!["events", log_arg],
+        vec!["report", log_arg],
+    ] {
+        let out = run(&args);
+        assert_eq!(
+            code(&out),
+            0,
+            "{args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    let info = String::from_utf8(run(&["info", log_arg]).stdout).unwrap();
+    assert!(
+        info.contains("sim-yellow") && info.contains("sim-blue"),
+        "{info}"
+    );
+}
+
+#[test]
+fn simulate_game_writes_the_decisions_channel_to_mcap() {
+    let dir = tempfile::tempdir().unwrap();
+    let mcap = dir.path().join("game.mcap");
+    let mcap_arg = mcap.to_str().unwrap();
+    let out = run(&[
+        "--quiet",
+        "simulate",
+        "game",
+        "--minutes",
+        "0.2",
+        "--seed",
+        "1",
+        "--record",
+        mcap_arg,
+    ]);
+    assert_eq!(code(&out), 0, "{}", String::from_utf8_lossy(&out.stderr));
+    let out = run(&["--quiet", "info", "--format", "json", mcap_arg]);
+    let info: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let decisions = info["channels"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["topic"] == "/ssl_skills/decisions")
+        .expect("a decisions channel");
+    assert_eq!(decisions["encoding"], "json");
+    assert_eq!(decisions["schema_encoding"], "jsonschema");
+    // From NORMAL_START at 4 s to the end of the first half at 6 s, one blue robot (and a
+    // yellow one) plays the ball every frame: well over 60 decisions.
+    assert!(decisions["messages"].as_u64().unwrap() > 60);
+    // Without --record the game has nowhere to go.
+    let out = run(&["--quiet", "simulate", "game", "--minutes", "0.2"]);
+    assert_eq!(code(&out), 1);
+}
