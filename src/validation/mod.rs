@@ -138,6 +138,8 @@ pub struct ValidationReport {
     pub sda_accuracy: Option<f64>,
     pub sda_confusion: Confusion,
     pub kicks_true: u64,
+    /// Kicker firings whose ball never left (not kicks; see `GameTruth::blocked_kicks`).
+    pub kicks_blocked_at_once: u64,
     pub kicks_detected: u64,
     pub kicks_matched: u64,
     pub kick_precision: Option<f64>,
@@ -327,6 +329,7 @@ pub fn compare(
         sda_accuracy: sda_confusion.accuracy(),
         sda_confusion,
         kicks_true: truth.kicks.len() as u64,
+        kicks_blocked_at_once: truth.blocked_kicks,
         kicks_detected: labelled.kicks.len() as u64,
         kicks_matched,
         kick_precision: ratio(kicks_matched, labelled.kicks.len() as u64),

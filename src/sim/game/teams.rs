@@ -44,6 +44,8 @@ const MARK_DISTANCE_M: f64 = 0.4;
 /// The goalkeeper's spot, from the goal's centre toward the ball (m). 0.35: inside the
 /// 1 m deep defence area, close enough to the line to cover the 1 m goal mouth.
 const KEEPER_DISTANCE_M: f64 = 0.35;
+/// The shortest pass (m): the events' `lost_distance_m` (1 m), see [`Teams::choose_aim`].
+const MIN_PASS_M: f64 = 1.0;
 /// How often (s) a receiver re-chooses its open spot. 0.1: the world model's 10 Hz referee
 /// rate and the experiments' decisions change no faster than the ball moves a few cm.
 const OPEN_SPOT_PERIOD_S: f64 = 0.1;
@@ -172,6 +174,8 @@ pub struct Teams {
     aims: BTreeMap<RobotKey, Aim>,
     open_spots: BTreeMap<RobotKey, (Vector2<f64>, f64)>,
     ball_team: Option<Team>,
+    /// Each team's robot playing the ball (SDA or pressing).
+    players: BTreeMap<Team, RobotKey>,
     /// The restart's ball spot, until the ball is in play.
     restart_spot: Option<Vector2<f64>>,
     last_restart: Option<Restart>,
@@ -194,6 +198,7 @@ impl Teams {
             aims: BTreeMap::new(),
             open_spots: BTreeMap::new(),
             ball_team: None,
+            players: BTreeMap::new(),
             restart_spot: None,
             last_restart: None,
         }
@@ -244,7 +249,7 @@ impl Teams {
                 .team(team)
                 .filter(|r| r.key.id != GOALKEEPER_ID)
                 .collect();
-            let nearest = nearest(&field, ball.pos);
+            let nearest = self.player(team, &field, ball.pos);
             // The keeper plays a ball in its own defence area (field robots may not enter).
             let player = if in_own_area && frame.robot(keeper).is_some() {
                 Some(keeper)
@@ -319,12 +324,41 @@ impl Teams {
         team
     }
 
+    /// The team's field robot nearest the ball; the one playing it keeps it unless another is
+    /// nearer by [`BALL_TEAM_MARGIN_M`] (the same reason as for the ball team: two teammates
+    /// side by side must not swap roles every frame).
+    fn player(&mut self, team: Team, field: &[&RobotState], ball: Vector2<f64>) -> Option<RobotKey> {
+        let best = nearest(field, ball)?;
+        let distance = |key: RobotKey| {
+            field
+                .iter()
+                .find(|r| r.key == key)
+                .map_or(f64::INFINITY, |r| (r.pos - ball).norm())
+        };
+        let keep = self
+            .players
+            .get(&team)
+            .copied()
+            .filter(|&current| distance(best) + BALL_TEAM_MARGIN_M >= distance(current));
+        let player = keep.unwrap_or(best);
+        self.players.insert(team, player);
+        Some(player)
+    }
+
     /// The best-rated target for `key`: a shot, or a pass to a field teammate.
     fn choose_aim(&self, frame: &Frame, key: RobotKey, s: f64) -> Aim {
         let config = &self.params.labels;
         let mut best = (Aim::Shot, evaluate_shot(frame, key, s, config));
+        let Some(me) = frame.robot(key) else {
+            return best.0;
+        };
         for mate in frame.team(key.team) {
-            if mate.key == key || mate.key.id == GOALKEEPER_ID {
+            // A teammate within a metre is no pass: the ball would stay within the events'
+            // `lost_distance_m` (1 m) of the passer, so no possession could change hands.
+            if mate.key == key
+                || mate.key.id == GOALKEEPER_ID
+                || (mate.pos - me.pos).norm() < MIN_PASS_M
+            {
                 continue;
             }
             let e = evaluate_pass(frame, key, mate.pos, config);
@@ -508,13 +542,7 @@ impl Teams {
         let g = &frame.geometry;
         let goal = Vector2::new(-s * g.field_length_m / 2.0, 0.0);
         let ball = frame.ball.map_or(goal, |b| b.pos);
-        let opponents_ball_player = nearest(
-            &frame
-                .team(key.team.opponent())
-                .filter(|r| r.key.id != GOALKEEPER_ID)
-                .collect::<Vec<_>>(),
-            ball,
-        );
+        let opponents_ball_player = self.players.get(&key.team.opponent()).copied();
         let mut receivers: Vec<&RobotState> = frame
             .team(key.team.opponent())
             .filter(|r| r.key.id != GOALKEEPER_ID && Some(r.key) != opponents_ball_player)

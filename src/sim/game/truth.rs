@@ -29,7 +29,10 @@ use crate::labels::{LabelConfig, Skill};
 use crate::sim::physics::SimKick;
 use crate::world::{Frame, RobotKey, Team};
 
-/// A kick the simulator fired.
+/// A kick the simulator fired whose ball left the kicker: it got `kick_leave_distance_m` from
+/// the kicker's centre before any other robot touched it (the events' confirmation distance,
+/// TIGERs' 160 mm, applied to the true state; a kicker firing into a ball pressed against
+/// another robot moves nothing and is no kick by that definition).
 #[derive(Clone, Debug, PartialEq)]
 pub struct TrueKick {
     pub t_s: f64,
@@ -56,8 +59,10 @@ pub struct TrueChoice {
 #[derive(Clone, Debug, PartialEq)]
 pub struct TruePossession {
     pub possession: Possession,
-    /// The skill the executor executed (the one that kicked, else the one that ran longest);
-    /// the paper's opponents' behaviours count as the skill whose motion they share (*Clear
+    /// The maneuver the executor executed, from the approach on: the approach skill that ran
+    /// longest (A-D, D-R or D-M; the SDA hands over to K once aligned, so a K at the end of
+    /// an approach is the approach's kick, as the paper counts it), K only when nothing else
+    /// ran; the paper's opponents' behaviours count as the skill whose motion they share (*Clear
     /// ball* circles the ball and kicks on contact: A-D; *Drive to ball* takes the ball on the
     /// dribbler and drives it: D-M). `None` when no decision was recorded for the robot.
     pub skill: Option<Skill>,
@@ -94,6 +99,10 @@ pub struct GameTruth {
     pub frames: Vec<FrameTruth>,
     /// Which team defended the positive half from when (s), in time order.
     pub positive_half: Vec<(f64, Team)>,
+    /// Kicker firings whose ball never left: another robot touched it (or the kicker fired
+    /// again) before it was `kick_leave_distance_m` from the kicker. Not kicks (see
+    /// [`TrueKick`]), counted so the report can say how many there were.
+    pub blocked_kicks: u64,
 }
 
 impl GameTruth {
@@ -116,6 +125,8 @@ pub fn attack_sign_of_team(team: Team, t_s: f64, truth: &GameTruth) -> f64 {
 #[derive(Clone, Debug)]
 struct Flight {
     kick: usize,
+    /// The ball got `kick_leave_distance_m` from the kicker: the kick stands.
+    left: bool,
     touched: Vec<(RobotKey, f64)>,
     rest_since: Option<f64>,
 }
@@ -224,6 +235,10 @@ impl TruthRecorder {
         {
             return;
         }
+        if let Some(flight) = self.flight.take_if(|f| !f.left) {
+            // The ball of the last firing never left.
+            self.drop_kick(flight.kick);
+        }
         if let Some(flight) = self.flight.take() {
             // Whoever kicks next controlled the ball first.
             let outcome = self.controlled(flight.kick, kick.robot, truth);
@@ -246,9 +261,16 @@ impl TruthRecorder {
         });
         self.flight = Some(Flight {
             kick: self.truth.kicks.len() - 1,
+            left: false,
             touched: Vec::new(),
             rest_since: None,
         });
+    }
+
+    fn drop_kick(&mut self, kick: usize) {
+        debug_assert_eq!(kick + 1, self.truth.kicks.len(), "only the last kick is pending");
+        self.truth.kicks.truncate(kick);
+        self.truth.blocked_kicks += 1;
     }
 
     fn is_shot(&self, kick: usize) -> bool {
@@ -294,6 +316,19 @@ impl TruthRecorder {
         };
         let kick = &self.truth.kicks[flight.kick];
         let (kicker, since) = (kick.kicker, truth.t_s - kick.t_s);
+        if !flight.left {
+            if touches.iter().any(|r| *r != kicker) {
+                self.drop_kick(flight.kick);
+                return;
+            }
+            flight.left = truth
+                .robot(kicker)
+                .is_some_and(|r| (r.pos - ball.pos).norm() > self.events.kick_leave_distance_m);
+            if !flight.left {
+                self.flight = Some(flight);
+                return;
+            }
+        }
         let counts = |r: &RobotKey| *r != kicker || since > self.events.kicker_blind_s;
         for &robot in touches.iter().filter(|r| counts(r)) {
             if !flight.touched.iter().any(|(r, _)| *r == robot) {
@@ -362,7 +397,11 @@ impl TruthRecorder {
         self.detector.finish(&mut self.scratch);
         self.collect();
         if let Some(flight) = self.flight.take() {
-            self.close(flight.kick, KickOutcome::Stopped, None);
+            if flight.left {
+                self.close(flight.kick, KickOutcome::Stopped, None);
+            } else {
+                self.drop_kick(flight.kick);
+            }
         }
         let possessions = std::mem::take(&mut self.possessions);
         self.truth.possessions = possessions.into_iter().map(|p| self.annotate(p)).collect();
@@ -396,13 +435,7 @@ impl TruthRecorder {
                 && possession.end == crate::events::PossessionEnd::Kick
                 && (k.t_s - possession.t_end_s).abs() <= KICK_MATCH_S
         });
-        let at_kick = kick.and_then(|i| {
-            let t = self.truth.kicks[i].t_s;
-            mine.iter().rev().find(|d| d.t_s <= t + TICK_SLACK_S)
-        });
-        let skill = at_kick
-            .and_then(|d| behaviour_skill(d))
-            .or_else(|| longest_skill(&during));
+        let skill = executed_skill(&during);
         TruePossession {
             possession,
             skill,
@@ -450,23 +483,22 @@ fn behaviour_skill(d: &GameDecision) -> Option<Skill> {
     }
 }
 
-/// The skill with the most ticks (ties: the later one in [`Skill::ALL`]).
-fn longest_skill(decisions: &[&GameDecision]) -> Option<Skill> {
+/// The approach skill with the most ticks (ties: the later one in [`Skill::ALL`]); K when
+/// only K ran.
+fn executed_skill(decisions: &[&GameDecision]) -> Option<Skill> {
     let mut counts = [0usize; 4];
     for d in decisions {
         if let Some(skill) = behaviour_skill(d) {
-            counts[Skill::ALL
-                .iter()
-                .position(|s| *s == skill)
-                .expect("one of ALL")] += 1;
+            counts[Skill::ALL.iter().position(|s| *s == skill).expect("one of ALL")] += 1;
         }
     }
-    let (i, n) = counts
-        .iter()
-        .enumerate()
-        .max_by_key(|(i, n)| (**n, *i))
-        .expect("four counts");
-    (*n > 0).then(|| Skill::ALL[i])
+    let approach = (1..Skill::ALL.len())
+        .max_by_key(|&i| (counts[i], i))
+        .filter(|&i| counts[i] > 0);
+    match approach {
+        Some(i) => Some(Skill::ALL[i]),
+        None => (counts[0] > 0).then_some(Skill::Kick),
+    }
 }
 
 /// The sign of x toward the goal `team` attacks in `frame`.
