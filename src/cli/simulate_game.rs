@@ -50,10 +50,7 @@ pub(super) fn play(context: &Context, minutes: f64, seed: u64) -> anyhow::Result
     }
     let config = GameConfig {
         sim: context.config.sim.clone(),
-        executor: ExecutorParams {
-            labels: context.config.labels.clone(),
-            ..ExecutorParams::default()
-        },
+        executor: free_play_executor(context),
         events: context.config.events.clone(),
         labels: context.config.labels.clone(),
     };
@@ -63,6 +60,17 @@ pub(super) fn play(context: &Context, minutes: f64, seed: u64) -> anyhow::Result
         &GameSpec { minutes, seed },
         &mut perception,
     ))
+}
+
+/// The executor of free play: the configured labeller thresholds, and passes sized for the
+/// receiver (see [`crate::executor::params::KickParams::pass_arrival_speed_mps`]).
+fn free_play_executor(context: &Context) -> ExecutorParams {
+    let mut executor = ExecutorParams {
+        labels: context.config.labels.clone(),
+        ..ExecutorParams::default()
+    };
+    executor.kick.pass_arrival_speed_mps = Some(context.config.events.receiver_max_ball_speed_mps);
+    executor
 }
 
 fn encode(packet: &SimPacket) -> (i32, Vec<u8>) {

@@ -148,6 +148,13 @@ pub struct KickParams {
     /// The kick failed (timeout) after this long (s). Default 5: the rules give a free kick
     /// 5 s in Division A; a kick taking longer in open play has been outplayed.
     pub timeout_s: f64,
+    /// When set, a pass is kicked at the speed that brings the ball to p_t at this speed
+    /// (m/s; the slowest of at least this and at most [`LabelConfig::pass_speed_mps`]), as
+    /// TIGERs' `PassFactory` sizes passes for the receiver. Default none: every pass at
+    /// `pass_speed_mps` (the paper's experiments). Free play sets the events'
+    /// `receiver_max_ball_speed_mps` (2.5), so a pass is one the receiver can take and the
+    /// events' pass rule can recognise (`docs/validation.md`).
+    pub pass_arrival_speed_mps: Option<f64>,
 }
 
 impl Default for KickParams {
@@ -158,6 +165,7 @@ impl Default for KickParams {
             aim_tolerance_rad: 0.1,
             approach_speed_mps: 1.0,
             success_speed_mps: 1.2,
+            pass_arrival_speed_mps: None,
             success_cone_rad: std::f64::consts::FRAC_PI_4,
             detect_window_s: 0.2,
             ball_moved_m: 0.5,

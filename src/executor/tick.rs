@@ -13,6 +13,7 @@ use super::params::ExecutorParams;
 use super::planner::{Bounds, Obstacle, Planner};
 use super::skills::{Running, Situation};
 use super::status::{Failure, Progress, Status};
+use crate::events::kinematics::ball_speed_after;
 use crate::labels::Skill;
 use crate::world::{BallState, Frame, RobotKey, RobotState};
 
@@ -88,6 +89,33 @@ impl Executor {
         self.feedback = feedback.dribbler_ball_contact;
     }
 
+    /// The kick speed (m/s) of a pass from `from` to `to`: `pass_speed_mps`, or with
+    /// `kick.pass_arrival_speed_mps` the speed that brings the ball there at that speed under
+    /// the frame's ball model (bisection: the speed on arrival rises with the kick speed).
+    fn pass_speed(&self, frame: &Frame, from: Vector2<f64>, to: Vector2<f64>) -> f64 {
+        let most = self.params.labels.pass_speed_mps;
+        let Some(arrival) = self.params.kick.pass_arrival_speed_mps else {
+            return most;
+        };
+        let distance = (to - from).norm();
+        let model = &frame.geometry.ball_model;
+        let on_arrival = |v: f64| ball_speed_after(model, v, distance).unwrap_or(0.0);
+        let (mut low, mut high) = (arrival.min(most), most);
+        if on_arrival(high) <= arrival {
+            return high;
+        }
+        // 40 halvings of a few m/s: far below the kicker's 2 % spread.
+        for _ in 0..40 {
+            let mid = 0.5 * (low + high);
+            if on_arrival(mid) > arrival {
+                high = mid;
+            } else {
+                low = mid;
+            }
+        }
+        high
+    }
+
     /// One control step for `robot` to move the ball to `target` at time `now_s` (s, any
     /// clock that only moves forward).
     pub fn tick(
@@ -143,7 +171,7 @@ impl Executor {
             ball,
             target: p_t,
             kick_speed_mps: match target {
-                Target::Point(_) => self.params.labels.pass_speed_mps,
+                Target::Point(p) => self.pass_speed(frame, ball.pos, p),
                 Target::Goal(_) => self.params.kick.shot_speed_mps,
             },
             now_s,

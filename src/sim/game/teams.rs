@@ -327,7 +327,12 @@ impl Teams {
     /// The team's field robot nearest the ball; the one playing it keeps it unless another is
     /// nearer by [`BALL_TEAM_MARGIN_M`] (the same reason as for the ball team: two teammates
     /// side by side must not swap roles every frame).
-    fn player(&mut self, team: Team, field: &[&RobotState], ball: Vector2<f64>) -> Option<RobotKey> {
+    fn player(
+        &mut self,
+        team: Team,
+        field: &[&RobotState],
+        ball: Vector2<f64>,
+    ) -> Option<RobotKey> {
         let best = nearest(field, ball)?;
         let distance = |key: RobotKey| {
             field

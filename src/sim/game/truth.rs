@@ -268,7 +268,11 @@ impl TruthRecorder {
     }
 
     fn drop_kick(&mut self, kick: usize) {
-        debug_assert_eq!(kick + 1, self.truth.kicks.len(), "only the last kick is pending");
+        debug_assert_eq!(
+            kick + 1,
+            self.truth.kicks.len(),
+            "only the last kick is pending"
+        );
         self.truth.kicks.truncate(kick);
         self.truth.blocked_kicks += 1;
     }
@@ -489,7 +493,10 @@ fn executed_skill(decisions: &[&GameDecision]) -> Option<Skill> {
     let mut counts = [0usize; 4];
     for d in decisions {
         if let Some(skill) = behaviour_skill(d) {
-            counts[Skill::ALL.iter().position(|s| *s == skill).expect("one of ALL")] += 1;
+            counts[Skill::ALL
+                .iter()
+                .position(|s| *s == skill)
+                .expect("one of ALL")] += 1;
         }
     }
     let approach = (1..Skill::ALL.len())
