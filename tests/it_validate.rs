@@ -146,3 +146,28 @@ fn simulate_game_writes_the_decisions_channel_to_mcap() {
     let out = run(&["--quiet", "simulate", "game", "--minutes", "0.2"]);
     assert_eq!(code(&out), 1);
 }
+
+/// The targets on the 20 simulated minutes of `docs/validation.md` (seed 1).
+#[test]
+#[ignore = "measured on 20 min, seed 1 (f3dcaca): P 0.998 and A 0.996 meet 0.98; maneuver 0.312 and SDA 0.679 against 0.90, kicks precision 0.977 / recall 0.956 and pass outcome 0.738 against 0.98, Table 1 12/40 cells within: the executor's skill is its intent, the labeller's maneuver the motion (contested free-play possessions end before D-M carries or D-R turns), E(p_t) at the start sits near δ, deflections the labeller does not see; docs/validation.md"]
+fn twenty_minutes_meet_every_target() {
+    let out = run(&[
+        "--quiet",
+        "validate",
+        "--minutes",
+        "20",
+        "--seed",
+        "1",
+        "--format",
+        "json",
+    ]);
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let missed: Vec<&serde_json::Value> = report["targets"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|t| t["met"] != true)
+        .collect();
+    assert!(missed.is_empty(), "missed: {missed:?}");
+    assert_eq!(code(&out), 0);
+}

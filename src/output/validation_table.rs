@@ -114,15 +114,24 @@ fn write_confusion(
         }
     } else {
         writeln!(out, "\n{title} (rows: truth; columns: labelled)")?;
-        write!(out, "{:<8}", "")?;
+        // Wide enough for the longest name (`intercepted`) and a space.
+        let width = c
+            .rows
+            .iter()
+            .chain(&c.columns)
+            .map(String::len)
+            .max()
+            .unwrap_or(8)
+            + 1;
+        write!(out, "{:<width$}", "")?;
         for column in &c.columns {
-            write!(out, "{column:>10}")?;
+            write!(out, "{column:>width$}")?;
         }
         writeln!(out)?;
         for (name, row) in c.rows.iter().zip(&c.counts) {
-            write!(out, "{name:<8}")?;
+            write!(out, "{name:<width$}")?;
             for n in row {
-                write!(out, "{n:>10}")?;
+                write!(out, "{n:>width$}")?;
             }
             writeln!(out)?;
         }
@@ -161,6 +170,7 @@ pub fn write_report(
     write_confusion(out, "Maneuver", &r.maneuver_confusion, markdown)?;
     write_confusion(out, "SDA at the start", &r.sda_confusion, markdown)?;
     write_confusion(out, "Kick target", &r.kick_target_confusion, markdown)?;
+    write_confusion(out, "Pass outcome", &r.pass_outcome_confusion, markdown)?;
     let off: Vec<String> = r
         .table1
         .iter()

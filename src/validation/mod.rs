@@ -148,6 +148,8 @@ pub struct ValidationReport {
     pub kick_target_accuracy: Option<f64>,
     pub kick_target_confusion: Confusion,
     pub passes_true: u64,
+    /// Rows: the true outcome of each true pass; columns: the detected kick's, or unmatched.
+    pub pass_outcome_confusion: Confusion,
     /// The detected outcome of every true pass with a known outcome (unmatched count as wrong).
     pub pass_outcome_accuracy: Option<f64>,
     pub table1_cells: u64,
@@ -180,6 +182,38 @@ pub(crate) fn intent_target(intent: Option<Intent>) -> KickTarget {
 
 fn target_confusion() -> Confusion {
     let rows: Vec<String> = ["pass", "shot", "clear"].map(String::from).to_vec();
+    let mut columns = rows.clone();
+    columns.push("unmatched".to_owned());
+    Confusion {
+        counts: vec![vec![0; columns.len()]; rows.len()],
+        rows,
+        columns,
+    }
+}
+
+/// Every kick outcome, in the confusion matrix's order.
+const OUTCOMES: [KickOutcome; 10] = [
+    KickOutcome::Completed,
+    KickOutcome::Intercepted,
+    KickOutcome::Out,
+    KickOutcome::Stopped,
+    KickOutcome::Deflected,
+    KickOutcome::Goal,
+    KickOutcome::Saved,
+    KickOutcome::Blocked,
+    KickOutcome::Missed,
+    KickOutcome::Gap,
+];
+
+fn outcome_index(outcome: KickOutcome) -> usize {
+    OUTCOMES
+        .iter()
+        .position(|o| *o == outcome)
+        .expect("every outcome is listed")
+}
+
+fn outcome_confusion() -> Confusion {
+    let rows: Vec<String> = OUTCOMES.iter().map(|o| o.name().to_owned()).collect();
     let mut columns = rows.clone();
     columns.push("unmatched".to_owned());
     Confusion {
@@ -248,6 +282,7 @@ pub fn compare(
     let kicks_matched = kick_match.iter().flatten().count() as u64;
     let mut kick_target_confusion = target_confusion();
     let (mut passes, mut pass_right) = (0u64, 0u64);
+    let mut pass_outcome_confusion = outcome_confusion();
     for (kick, found) in truth.kicks.iter().zip(&kick_match) {
         let found = found.map(|j| &labelled.kicks[j]);
         let row = target_index(intent_target(kick.intent));
@@ -258,6 +293,8 @@ pub fn compare(
         {
             passes += 1;
             pass_right += u64::from(found.is_some_and(|k| k.outcome == outcome));
+            let column = found.map_or(OUTCOMES.len(), |k| outcome_index(k.outcome));
+            pass_outcome_confusion.counts[outcome_index(outcome)][column] += 1;
         }
     }
     let target_right: u64 = (0..3).map(|i| kick_target_confusion.counts[i][i]).sum();
@@ -337,6 +374,7 @@ pub fn compare(
         kick_target_accuracy: ratio(target_right, truth.kicks.len() as u64),
         kick_target_confusion,
         passes_true: passes,
+        pass_outcome_confusion,
         pass_outcome_accuracy: ratio(pass_right, passes),
         table1_cells: cells,
         table1_cells_within: within,
