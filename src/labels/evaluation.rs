@@ -254,6 +254,33 @@ impl Path<'_> {
     }
 }
 
+/// The target p_t of a possession.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Target {
+    /// A teammate (its position frame by frame).
+    Teammate(RobotKey),
+    /// The goal at x with this sign.
+    Goal(f64),
+}
+
+/// The best-evaluated target of `robot` on `frame`: a shot at the goal whose x has sign
+/// `goal_sign`, or a pass to any teammate that evaluates higher (the first on a tie, in the
+/// frame's order). The labeller's target for a possession without a pass or a shot, and the
+/// target free play's attackers choose.
+pub fn best_target(frame: &Frame, robot: RobotKey, goal_sign: f64, config: &LabelConfig) -> Target {
+    let mut best = (
+        Target::Goal(goal_sign),
+        evaluate_shot(frame, robot, goal_sign, config),
+    );
+    for mate in frame.team(robot.team).filter(|r| r.key != robot) {
+        let e = evaluate_pass(frame, robot, mate.pos, config);
+        if e > best.1 {
+            best = (Target::Teammate(mate.key), e);
+        }
+    }
+    best.0
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

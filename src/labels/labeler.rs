@@ -22,7 +22,7 @@ use std::collections::VecDeque;
 use nalgebra::Vector2;
 
 use super::config::LabelConfig;
-use super::evaluation::{evaluate_pass, evaluate_shot};
+use super::evaluation::{Target, best_target, evaluate_pass, evaluate_shot};
 use super::maneuver::{classify, features};
 use super::predicates::{aligned, possession_threat};
 use super::row::{PossessionLabel, Side, Skill, THREAT_SAMPLE_RATE_HZ, ThreatSample};
@@ -52,15 +52,6 @@ pub struct Unlabelled {
     pub t_start_s: f64,
     pub t_end_s: f64,
     pub reason: &'static str,
-}
-
-/// The target p_t of a possession.
-#[derive(Clone, Copy, Debug, PartialEq)]
-enum Target {
-    /// A teammate (its position frame by frame).
-    Teammate(RobotKey),
-    /// The goal at x with this sign.
-    Goal(f64),
 }
 
 struct Pending {
@@ -280,20 +271,11 @@ impl Labeler {
     }
 
     /// The target at the start when the possession did not end in a pass or a shot: the
-    /// best-evaluated teammate or the attacked goal.
+    /// best-evaluated teammate or the attacked goal ([`best_target`], the rule free play's
+    /// attackers choose their targets by).
     fn best_target(&self, robot: RobotKey, frame: &Frame) -> Target {
         let goal = attacked_goal_sign(robot.team, &frame.referee).unwrap_or(1.0);
-        let mut best = (
-            Target::Goal(goal),
-            evaluate_shot(frame, robot, goal, &self.config),
-        );
-        for mate in frame.team(robot.team).filter(|r| r.key != robot) {
-            let e = evaluate_pass(frame, robot, mate.pos, &self.config);
-            if e > best.1 {
-                best = (Target::Teammate(mate.key), e);
-            }
-        }
-        best.0
+        best_target(frame, robot, goal, &self.config)
     }
 
     fn label(

@@ -17,7 +17,7 @@ use super::referee::Restart;
 use crate::executor::behaviour::{self, Area};
 use crate::executor::{Executor, ExecutorParams, Progress, RobotCommand, Target};
 use crate::labels::Skill;
-use crate::labels::evaluation::{evaluate_pass, evaluate_shot};
+use crate::labels::evaluation::{Target as PassTarget, best_target};
 use crate::sim::episode::mix;
 use crate::sim::policy::ProgressLabel;
 use crate::world::{Frame, Geometry, RobotKey, RobotState, Team};
@@ -44,8 +44,6 @@ const MARK_DISTANCE_M: f64 = 0.4;
 /// The goalkeeper's spot, from the goal's centre toward the ball (m). 0.35: inside the
 /// 1 m deep defence area, close enough to the line to cover the 1 m goal mouth.
 const KEEPER_DISTANCE_M: f64 = 0.35;
-/// The shortest pass (m): the events' `lost_distance_m` (1 m), see [`Teams::choose_aim`].
-const MIN_PASS_M: f64 = 1.0;
 /// How often (s) a receiver re-chooses its open spot. 0.1: the world model's 10 Hz referee
 /// rate and the experiments' decisions change no faster than the ball moves a few cm.
 const OPEN_SPOT_PERIOD_S: f64 = 0.1;
@@ -350,28 +348,14 @@ impl Teams {
         Some(player)
     }
 
-    /// The best-rated target for `key`: a shot, or a pass to a field teammate.
+    /// The best-rated target for `key`: the labeller's rule ([`best_target`]: a shot, or a
+    /// pass to any teammate that evaluates higher), so the executor aims where the labeller
+    /// looks for its p_t.
     fn choose_aim(&self, frame: &Frame, key: RobotKey, s: f64) -> Aim {
-        let config = &self.params.labels;
-        let mut best = (Aim::Shot, evaluate_shot(frame, key, s, config));
-        let Some(me) = frame.robot(key) else {
-            return best.0;
-        };
-        for mate in frame.team(key.team) {
-            // A teammate within a metre is no pass: the ball would stay within the events'
-            // `lost_distance_m` (1 m) of the passer, so no possession could change hands.
-            if mate.key == key
-                || mate.key.id == GOALKEEPER_ID
-                || (mate.pos - me.pos).norm() < MIN_PASS_M
-            {
-                continue;
-            }
-            let e = evaluate_pass(frame, key, mate.pos, config);
-            if e > best.1 {
-                best = (Aim::Pass(mate.key), e);
-            }
+        match best_target(frame, key, s, &self.params.labels) {
+            PassTarget::Teammate(mate) => Aim::Pass(mate),
+            PassTarget::Goal(_) => Aim::Shot,
         }
-        best.0
     }
 
     fn sda(
