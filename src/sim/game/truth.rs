@@ -533,3 +533,157 @@ pub fn predicates(
     let aligned = aligned(pos, ball, p_t, config.epsilon_a, config.epsilon_d_m);
     (threat, aligned)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::world::{BallState, Division, RefereeState, RobotState};
+
+    const B1: RobotKey = RobotKey {
+        team: Team::Blue,
+        id: 1,
+    };
+    const B2: RobotKey = RobotKey {
+        team: Team::Blue,
+        id: 2,
+    };
+    const Y1: RobotKey = RobotKey {
+        team: Team::Yellow,
+        id: 1,
+    };
+
+    fn robot(key: RobotKey, x: f64) -> RobotState {
+        RobotState {
+            key,
+            pos: Vector2::new(x, 0.0),
+            theta_rad: 0.0,
+            vel: Vector2::zeros(),
+            omega_radps: 0.0,
+            visible: true,
+        }
+    }
+
+    /// A running frame at `t_s` with the ball at `x` moving at `v` along +x, blue 1 at 0,
+    /// blue 2 at 2 m and yellow 1 at `y1_x`.
+    fn frame(t_s: f64, x: f64, v: f64, y1_x: f64) -> Frame {
+        Frame {
+            log_time_ns: (t_s * 1e9) as i64,
+            t_s,
+            ball: Some(BallState {
+                pos: Vector2::new(x, 0.0),
+                vel: Vector2::new(v, 0.0),
+                height_m: Some(0.0),
+                visible: true,
+            }),
+            robots: vec![robot(Y1, y1_x), robot(B1, 0.0), robot(B2, 2.0)],
+            referee: RefereeState {
+                running: true,
+                positive_half: Some(Team::Yellow),
+                ..RefereeState::default()
+            },
+            geometry: Division::B.geometry(),
+        }
+    }
+
+    fn pass_decision(t_s: f64) -> GameDecision {
+        GameDecision {
+            t_s,
+            robot: B1,
+            behaviour: Behaviour::Sda,
+            intent: Some(Intent::Pass { receiver: B2 }),
+            skill: Some(Skill::Kick),
+            chosen: Some(Skill::Kick),
+            evaluation: Some(0.8),
+            aligned: Some(true),
+            threat: Some(false),
+            progress: None,
+        }
+    }
+
+    fn kick(t_s: f64) -> SimKick {
+        SimKick {
+            robot: B1,
+            t_s,
+            vel: Vector2::new(2.5, 0.0),
+        }
+    }
+
+    fn facts<'a>(
+        touches: &'a [RobotKey],
+        kicks: &'a [SimKick],
+        on_bar: &'a [RobotKey],
+        decisions: &'a [GameDecision],
+    ) -> StepFacts<'a> {
+        StepFacts {
+            touches,
+            kicks,
+            on_bar,
+            decisions,
+        }
+    }
+
+    #[test]
+    fn a_pass_the_teammate_takes_on_its_dribbler_is_completed() {
+        let mut r = TruthRecorder::new(EventConfig::default(), LabelConfig::default());
+        let d = [pass_decision(1.0)];
+        r.push(
+            &frame(1.0, 0.1, 0.0, -3.0),
+            facts(&[B1], &[kick(1.0)], &[], &d),
+        );
+        // The ball leaves: 0.17 m from blue 1 after one frame (beyond the 0.16 m).
+        r.push(&frame(1.02, 0.17, 2.5, -3.0), facts(&[], &[], &[], &[]));
+        // At blue 2's front 0.8 s later, on its bar.
+        r.push(&frame(1.8, 1.9, 1.0, -3.0), facts(&[B2], &[], &[B2], &[]));
+        let truth = r.finish();
+        assert_eq!(truth.blocked_kicks, 0);
+        assert_eq!(truth.kicks.len(), 1);
+        let k = &truth.kicks[0];
+        assert_eq!(
+            (k.kicker, k.intent),
+            (B1, Some(Intent::Pass { receiver: B2 }))
+        );
+        assert_eq!(k.outcome, Some(KickOutcome::Completed));
+        assert_eq!(k.receiver, Some(B2));
+        // P and A on the true frame: yellow 1 is 3.1 m from the ball (no threat); blue 1
+        // faces the ball 0.1 m ahead on the line to blue 2 (aligned).
+        assert_eq!(truth.frames.len(), 1);
+        assert!(!truth.frames[0].threat && truth.frames[0].aligned);
+    }
+
+    #[test]
+    fn a_firing_into_a_ball_pressed_against_an_opponent_is_no_kick() {
+        let mut r = TruthRecorder::new(EventConfig::default(), LabelConfig::default());
+        let d = [pass_decision(1.0)];
+        // Yellow 1 stands 0.2 m ahead, its hull on the ball.
+        r.push(
+            &frame(1.0, 0.1, 0.0, 0.2),
+            facts(&[B1, Y1], &[kick(1.0)], &[], &d),
+        );
+        r.push(&frame(1.02, 0.1, 0.0, 0.2), facts(&[Y1], &[], &[], &[]));
+        let truth = r.finish();
+        assert!(truth.kicks.is_empty());
+        assert_eq!(truth.blocked_kicks, 1);
+        // Yellow 1 within M_exit of the ball: a threat at that tick.
+        assert!(truth.frames[0].threat);
+    }
+
+    #[test]
+    fn a_pass_an_opponent_touches_and_that_then_leaves_the_field_is_deflected() {
+        let mut r = TruthRecorder::new(EventConfig::default(), LabelConfig::default());
+        let d = [pass_decision(1.0)];
+        r.push(
+            &frame(1.0, 0.1, 0.0, -3.0),
+            facts(&[B1], &[kick(1.0)], &[], &d),
+        );
+        r.push(&frame(1.02, 0.17, 2.5, -3.0), facts(&[], &[], &[], &[]));
+        // Yellow 1 grazes it without control, then the ball is out over the +x goal line
+        // beside the goal (1.5 m off centre, beyond the 0.5 m half mouth).
+        r.push(&frame(1.5, 1.2, 2.0, -3.0), facts(&[Y1], &[], &[], &[]));
+        let mut out = frame(3.0, 4.53, 1.0, -3.0);
+        out.ball.as_mut().unwrap().pos.y = 1.5;
+        r.push(&out, facts(&[], &[], &[], &[]));
+        let k = &r.finish().kicks[0];
+        assert_eq!(k.outcome, Some(KickOutcome::Deflected));
+        assert_eq!(k.receiver, Some(Y1));
+    }
+}
