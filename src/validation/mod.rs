@@ -413,3 +413,214 @@ impl ValidationReport {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::events::{Possession, PossessionEnd, PossessionStart};
+    use crate::labels::Skill;
+    use crate::sim::game::truth::{TrueChoice, TrueKick, TruePossession};
+    use nalgebra::Vector2;
+
+    const B1: RobotKey = RobotKey {
+        team: Team::Blue,
+        id: 1,
+    };
+    const B2: RobotKey = RobotKey {
+        team: Team::Blue,
+        id: 2,
+    };
+
+    fn true_kick(t_s: f64, outcome: KickOutcome) -> TrueKick {
+        TrueKick {
+            t_s,
+            kicker: B1,
+            intent: Some(Intent::Pass { receiver: B2 }),
+            speed_mps: 3.0,
+            outcome: Some(outcome),
+            receiver: Some(B2),
+        }
+    }
+
+    fn found_kick(t_s: f64, target: KickTarget, outcome: KickOutcome) -> Kick {
+        Kick {
+            index: 0,
+            t_s,
+            log_time_ns: 0,
+            kicker: B1,
+            pos: Vector2::zeros(),
+            speed_mps: 3.0,
+            direction_rad: 0.0,
+            target,
+            intended_receiver: Some(B2),
+            outcome,
+            receiver: Some(B2),
+            t_end_s: t_s + 1.0,
+            end_pos: Vector2::zeros(),
+            chipped: None,
+        }
+    }
+
+    fn true_possession(a: f64, b: f64, skill: Skill) -> TruePossession {
+        TruePossession {
+            possession: Possession {
+                robot: B1,
+                t_start_s: a,
+                t_end_s: b,
+                log_time_start_ns: 0,
+                log_time_end_ns: 0,
+                start: PossessionStart::Collected,
+                end: PossessionEnd::Lost,
+                start_pos: Vector2::zeros(),
+                end_pos: Vector2::zeros(),
+                kick: None,
+                taken_by: None,
+            },
+            skill: Some(skill),
+            choice: Some(TrueChoice {
+                skill,
+                evaluation: 0.5,
+                aligned: false,
+                threat: false,
+            }),
+            kick: None,
+        }
+    }
+
+    fn label(a: f64, b: f64, skill: Skill) -> PossessionLabel {
+        let mut l = crate::stats::tests::label("sim-blue", "m", skill, false, "lost", "", "");
+        l.team_color = "blue".into();
+        l.robot_id = 1;
+        (l.t_start_s, l.t_end_s) = (a, b);
+        l.sda_skill_at_start = skill;
+        l
+    }
+
+    #[test]
+    fn figures_by_hand() {
+        let truth = GameTruth {
+            kicks: vec![
+                true_kick(1.0, KickOutcome::Completed),
+                true_kick(5.0, KickOutcome::Out),
+                true_kick(9.0, KickOutcome::Intercepted),
+            ],
+            possessions: vec![
+                true_possession(0.0, 0.9, Skill::DribblingRotate),
+                true_possession(3.0, 4.9, Skill::DribblingMove),
+                true_possession(7.0, 8.0, Skill::AlignNonDribbling),
+            ],
+            ..GameTruth::default()
+        };
+        // The recording's clock runs 0.5 s behind the simulated one.
+        let offset_s = 0.5;
+        let labelled = Labelled {
+            kicks: vec![
+                // Matches kick 1 (20 ms) with the right outcome.
+                found_kick(0.52, KickTarget::Pass, KickOutcome::Completed),
+                // Matches kick 2 (30 ms), called a clear, outcome right.
+                found_kick(4.47, KickTarget::Clear, KickOutcome::Out),
+                // 60 ms from kick 3: no match; and a spurious one.
+                found_kick(8.56, KickTarget::Pass, KickOutcome::Intercepted),
+                found_kick(12.0, KickTarget::Pass, KickOutcome::Out),
+            ],
+            labels: vec![
+                // Possession 1: right maneuver and SDA.
+                label(-0.4, 0.45, Skill::DribblingRotate),
+                // Possession 2: matched, labelled D-R.
+                label(2.6, 4.3, Skill::DribblingRotate),
+                // Possession 3: its end 0.2 s late, no match.
+                label(6.5, 7.7, Skill::AlignNonDribbling),
+            ],
+            offset_s,
+        };
+        let frames = FrameComparer::new(&[], 0.0, LabelConfig::default());
+        let run = RunInfo {
+            seed: 9,
+            minutes: 1.0,
+            version: "test".into(),
+        };
+        let r = compare(&run, &truth, &labelled, &frames);
+        assert_eq!((r.kicks_matched, r.kicks_detected, r.kicks_true), (2, 4, 3));
+        assert_eq!(r.kick_precision, Some(0.5));
+        assert_eq!(r.kick_recall, Some(2.0 / 3.0));
+        // Targets: kick 1 right, kick 2 wrong (clear), kick 3 unmatched.
+        assert_eq!(r.kick_target_accuracy, Some(1.0 / 3.0));
+        // Outcomes of the three true passes: two right, the unmatched one wrong.
+        assert_eq!(r.passes_true, 3);
+        assert_eq!(r.pass_outcome_accuracy, Some(2.0 / 3.0));
+        assert_eq!(r.possessions_matched, 2);
+        assert_eq!(r.possession_precision, Some(2.0 / 3.0));
+        assert_eq!(r.possession_recall, Some(2.0 / 3.0));
+        // Maneuver: D-R right, D-M labelled D-R, A-D unmatched: 1 of 3; SDA the same.
+        assert_eq!(r.maneuver_accuracy, Some(1.0 / 3.0));
+        assert_eq!(r.maneuver_confusion.counts[3], vec![0, 0, 1, 0, 0]);
+        assert_eq!(r.maneuver_confusion.counts[1], vec![0, 0, 0, 0, 1]);
+        assert_eq!(r.sda_accuracy, Some(1.0 / 3.0));
+        // No frames compared: the per-frame figures are unknown and their targets missed.
+        assert_eq!(r.p_frame_agreement, None);
+        assert!(!r.all_targets_met);
+        assert!(
+            r.targets
+                .iter()
+                .any(|t| t.metric == "p_frame_agreement" && !t.met)
+        );
+    }
+
+    #[test]
+    fn frames_are_compared_at_the_same_capture_time_and_missing_ones_disagree() {
+        use crate::sim::game::truth::{FrameTruth, TargetRef};
+        use crate::world::{BallState, Division, RefereeState, RobotState};
+        let robot = |key, x: f64| RobotState {
+            key,
+            pos: Vector2::new(x, 0.0),
+            theta_rad: 0.0,
+            vel: Vector2::zeros(),
+            omega_radps: 0.0,
+            visible: true,
+        };
+        // The perceived frame: blue 1 at 0, the ball 0.1 m ahead, blue 2 at 2 m, yellow 3 at
+        // 0.4 m (within M_exit: a threat). Aligned toward blue 2.
+        let perceived = |t_s: f64| Frame {
+            log_time_ns: 0,
+            t_s,
+            ball: Some(BallState {
+                pos: Vector2::new(0.1, 0.0),
+                vel: Vector2::zeros(),
+                height_m: None,
+                visible: true,
+            }),
+            robots: vec![
+                robot(
+                    RobotKey {
+                        team: Team::Yellow,
+                        id: 3,
+                    },
+                    0.5,
+                ),
+                robot(B1, 0.0),
+                robot(B2, 2.0),
+            ],
+            referee: RefereeState::default(),
+            geometry: Division::B.geometry(),
+        };
+        let entry = |t_s, threat, aligned| FrameTruth {
+            t_s,
+            robot: B1,
+            target: TargetRef::Robot(B2),
+            threat,
+            aligned,
+        };
+        // Truth at 1.0 (agrees on both), 1.1 (no perceived frame then: disagrees on both),
+        // 1.2 (the truth says no threat: P disagrees, A agrees).
+        let truth = [
+            entry(1.0, true, true),
+            entry(1.1, true, true),
+            entry(1.2, false, true),
+        ];
+        // Recording time = simulated time − 0.5 s.
+        let mut c = FrameComparer::new(&truth, 0.5, LabelConfig::default());
+        c.push(&perceived(0.5));
+        c.push(&perceived(0.7));
+        assert_eq!((c.compared, c.threat_agree, c.aligned_agree), (3, 1, 2));
+    }
+}
