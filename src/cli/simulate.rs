@@ -236,9 +236,6 @@ fn progress_bar(visible: bool, total: u64) -> ProgressBar {
 }
 
 pub(super) fn run(context: &Context, args: &SimulateArgs) -> anyhow::Result<Outcome> {
-    if args.experiment == Which::Game {
-        return super::simulate_game::run(context, args.minutes, args.seed, args.record.as_deref());
-    }
     if args.episodes == 0 {
         bail!("--episodes must be at least 1");
     }
@@ -247,7 +244,14 @@ pub(super) fn run(context: &Context, args: &SimulateArgs) -> anyhow::Result<Outc
         Which::Exp2 => vec![Experiment::Exp2],
         Which::Table4 => vec![Experiment::Table4],
         Which::All => vec![Experiment::Exp1, Experiment::Exp2, Experiment::Table4],
-        Which::Game => unreachable!("played above"),
+        Which::Game => {
+            return super::simulate_game::run(
+                context,
+                args.minutes,
+                args.seed,
+                args.record.as_deref(),
+            );
+        }
     };
     let opponents: Vec<Opponent> = args.opponent.iter().map(|o| o.opponent()).collect();
     let cells: Vec<_> = experiments

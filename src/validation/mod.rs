@@ -159,17 +159,23 @@ pub struct ValidationReport {
     pub all_targets_met: bool,
 }
 
+/// A figure of the report that has a target.
+type Figure = fn(&ValidationReport) -> Option<f64>;
+
 /// The targets (#15): P and A per frame ≥ 0.98, maneuver and SDA ≥ 0.90, kicks
-/// (precision and recall) ≥ 0.98, pass outcome ≥ 0.98; Table 1 is checked cell by cell.
-pub const TARGETS: [(&str, f64); 8] = [
-    ("p_frame_agreement", 0.98),
-    ("a_frame_agreement", 0.98),
-    ("maneuver_accuracy", 0.90),
-    ("sda_accuracy", 0.90),
-    ("kick_precision", 0.98),
-    ("kick_recall", 0.98),
-    ("pass_outcome_accuracy", 0.98),
-    ("table1_cells_within_share", 1.0),
+/// (precision and recall) ≥ 0.98, pass outcome ≥ 0.98, and every Table 1 cell within (the
+/// share of cells within = 1).
+pub const TARGETS: [(&str, f64, Figure); 8] = [
+    ("p_frame_agreement", 0.98, |r| r.p_frame_agreement),
+    ("a_frame_agreement", 0.98, |r| r.a_frame_agreement),
+    ("maneuver_accuracy", 0.90, |r| r.maneuver_accuracy),
+    ("sda_accuracy", 0.90, |r| r.sda_accuracy),
+    ("kick_precision", 0.98, |r| r.kick_precision),
+    ("kick_recall", 0.98, |r| r.kick_recall),
+    ("pass_outcome_accuracy", 0.98, |r| r.pass_outcome_accuracy),
+    ("table1_cells_within_share", 1.0, |r| {
+        ratio(r.table1_cells_within, r.table1_cells)
+    }),
 ];
 
 pub(crate) fn intent_target(intent: Option<Intent>) -> KickTarget {
@@ -384,8 +390,8 @@ pub fn compare(
     };
     report.targets = TARGETS
         .iter()
-        .map(|&(metric, target)| {
-            let value = report.metric(metric);
+        .map(|&(metric, target, figure)| {
+            let value = figure(&report);
             TargetCheck {
                 metric,
                 value,
@@ -396,22 +402,6 @@ pub fn compare(
         .collect();
     report.all_targets_met = report.targets.iter().all(|t| t.met);
     report
-}
-
-impl ValidationReport {
-    fn metric(&self, name: &str) -> Option<f64> {
-        match name {
-            "p_frame_agreement" => self.p_frame_agreement,
-            "a_frame_agreement" => self.a_frame_agreement,
-            "maneuver_accuracy" => self.maneuver_accuracy,
-            "sda_accuracy" => self.sda_accuracy,
-            "kick_precision" => self.kick_precision,
-            "kick_recall" => self.kick_recall,
-            "pass_outcome_accuracy" => self.pass_outcome_accuracy,
-            "table1_cells_within_share" => ratio(self.table1_cells_within, self.table1_cells),
-            _ => None,
-        }
-    }
 }
 
 #[cfg(test)]
