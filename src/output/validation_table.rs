@@ -52,6 +52,18 @@ fn lines(r: &ValidationReport) -> Vec<(String, String, String, String)> {
             ),
         ),
         row(
+            "maneuver_accuracy_kicked",
+            r.maneuver_accuracy_kicked,
+            format!(
+                "{} possessions",
+                r.maneuver_confusion_kicked
+                    .counts
+                    .iter()
+                    .flatten()
+                    .sum::<u64>()
+            ),
+        ),
+        row(
             "sda_accuracy",
             r.sda_accuracy,
             format!(
@@ -168,6 +180,12 @@ pub fn write_report(
         }
     }
     write_confusion(out, "Maneuver", &r.maneuver_confusion, markdown)?;
+    write_confusion(
+        out,
+        "Maneuver, possessions ending in a kick",
+        &r.maneuver_confusion_kicked,
+        markdown,
+    )?;
     write_confusion(out, "SDA at the start", &r.sda_confusion, markdown)?;
     write_confusion(out, "Kick target", &r.kick_target_confusion, markdown)?;
     write_confusion(out, "Pass outcome", &r.pass_outcome_confusion, markdown)?;

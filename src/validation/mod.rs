@@ -134,6 +134,9 @@ pub struct ValidationReport {
     /// Over true possessions with an executed skill; unmatched count as wrong.
     pub maneuver_accuracy: Option<f64>,
     pub maneuver_confusion: Confusion,
+    /// The same over the true possessions that ended in a kick (the skill ran to its end).
+    pub maneuver_accuracy_kicked: Option<f64>,
+    pub maneuver_confusion_kicked: Confusion,
     /// Over true possessions the SDA started; unmatched count as wrong.
     pub sda_accuracy: Option<f64>,
     pub sda_confusion: Confusion,
@@ -342,11 +345,15 @@ pub fn compare(
     let possession_match = match_items(&true_possessions, &found_possessions, POSSESSION_MATCH_S);
     let possessions_matched = possession_match.iter().flatten().count() as u64;
     let mut maneuver_confusion = Confusion::skills();
+    let mut maneuver_confusion_kicked = Confusion::skills();
     let mut sda_confusion = Confusion::skills();
     for (p, found) in truth.possessions.iter().zip(&possession_match) {
         let label = found.map(|j| &labelled.labels[j]);
         if let Some(skill) = p.skill {
             maneuver_confusion.push(skill, label.map(|l| l.maneuver));
+            if p.kick.is_some() {
+                maneuver_confusion_kicked.push(skill, label.map(|l| l.maneuver));
+            }
         }
         if let Some(choice) = p.choice {
             sda_confusion.push(choice.skill, label.map(|l| l.sda_skill_at_start));
@@ -369,6 +376,8 @@ pub fn compare(
         possession_recall: ratio(possessions_matched, truth.possessions.len() as u64),
         maneuver_accuracy: maneuver_confusion.accuracy(),
         maneuver_confusion,
+        maneuver_accuracy_kicked: maneuver_confusion_kicked.accuracy(),
+        maneuver_confusion_kicked,
         sda_accuracy: sda_confusion.accuracy(),
         sda_confusion,
         kicks_true: truth.kicks.len() as u64,
