@@ -114,10 +114,11 @@ pub fn open_spot(
 /// *Receive*: with a free ball (no other robot within robot radius + ball radius +
 /// `team.receive_free_margin_m` of it) rolling toward the robot faster than
 /// `team.receive_min_speed_mps`, drive to the point of the ball's line nearest the robot,
-/// facing the ball; `None` otherwise. Open SSL AIs meet a pass on its actual line rather than
-/// wait where they stood (ibis-ssl crane `Receiver`, phase MOVE_TO_ACTUAL_BALL_LINE; Dies
-/// `TryReceive`, its intercept line; RoboTeam `ReceiveBall`): a kick within the kicker's aim
-/// tolerance (0.1 rad) is 0.17 m off at 1.7 m, beyond a standing robot's reach.
+/// facing the ball with the dribbler on to trap it; `None` otherwise. Open SSL AIs meet a
+/// pass on its actual line rather than wait where they stood (ibis-ssl crane `Receiver`,
+/// phase MOVE_TO_ACTUAL_BALL_LINE; Dies `TryReceive`, its intercept line; RoboTeam
+/// `ReceiveBall`): a kick within the kicker's aim tolerance (0.1 rad) is 0.17 m off at 1.7 m,
+/// beyond a standing robot's reach.
 pub fn receive(frame: &Frame, robot: RobotKey, params: &ExecutorParams) -> Option<RobotCommand> {
     let me = frame.robot(robot)?;
     let ball = frame.ball?;
@@ -140,6 +141,7 @@ pub fn receive(frame: &Frame, robot: RobotKey, params: &ExecutorParams) -> Optio
     let wanted = toward_pose(me, meet, angle_of(-direction), &limits);
     Some(RobotCommand {
         motion: command(me, wanted, &limits, params.control.period_s),
+        dribbler_speed_rpm: params.robot.dribbler_rpm,
         ..RobotCommand::stop(robot)
     })
 }
@@ -156,10 +158,21 @@ pub fn get_open(
     if let Some(meet) = receive(frame, robot, params) {
         return meet;
     }
-    let (Some(me), Some(spot)) = (
-        frame.robot(robot),
-        open_spot(frame, robot, passer, area, params),
-    ) else {
+    match open_spot(frame, robot, passer, area, params) {
+        Some(spot) => go_to(frame, robot, spot, params),
+        None => RobotCommand::stop(robot),
+    }
+}
+
+/// Drive to `spot` and stop there, facing the ball (to receive it, mark, guard the goal or
+/// wait for a restart).
+pub fn go_to(
+    frame: &Frame,
+    robot: RobotKey,
+    spot: Vector2<f64>,
+    params: &ExecutorParams,
+) -> RobotCommand {
+    let Some(me) = frame.robot(robot) else {
         return RobotCommand::stop(robot);
     };
     let face = frame
@@ -305,6 +318,7 @@ mod tests {
         let cmd = receive(&f, ME, &params).expect("a pass on its way");
         let vel = field_velocity(std::f64::consts::PI, &cmd.motion).linear;
         assert!(vel.y < 0.0 && vel.x.abs() < 1e-9, "{vel:?}");
+        assert!(cmd.dribbler_speed_rpm > 0.0 && cmd.kick_speed_mps == 0.0);
         assert_eq!(get_open(&f, ME, PASSER, area, &params), cmd);
         // Moving away from the receiver, slower than 0.7 m/s, or on a robot's dribbler (the
         // passer carrying it at 3 m/s, 0.11 m ahead of its centre): no pass to meet.
