@@ -154,7 +154,6 @@ fn tracker_maneuver_on_realism_11v11() {
 }
 
 #[test]
-#[ignore = "measured precision 1.000, recall 0.974 (38 of 39) against target 0.98: the 2 m/s kick-off pass is missed: four cameras whose corrections are not yet determined (7 s into the log) see the resting ball at the centre up to 40 mm apart, so the filter reads it as moving at about 2 m/s and the kick shows no velocity jump"]
 fn vision_kicks_on_realism_11v11() {
     check_kicks(&scores(SourceChoice::Vision));
 }

@@ -28,6 +28,7 @@
 use nalgebra::{Vector2, Vector3};
 use serde::{Deserialize, Serialize};
 
+use super::camera_bias::{CameraBiases, CameraView};
 use super::chip::{ChipTracker, FlightState, Projected};
 use super::kalman::AxisCov;
 use crate::world::frame::BallState;
@@ -117,6 +118,9 @@ pub struct BallMeasurement {
     /// Position (m) of the camera that saw it, when the geometry calibration gives one: the
     /// chip fit needs it.
     pub camera: Option<Vector3<f64>>,
+    /// Which camera saw it, for its offset while its calibration is not determined
+    /// ([`super::camera_bias`]).
+    pub view: Option<CameraView>,
 }
 
 impl BallMeasurement {
@@ -163,6 +167,8 @@ struct Track {
 #[derive(Clone, Debug, Default)]
 struct Candidate {
     points: Vec<(f64, Vector2<f64>)>,
+    /// The camera of each point, for its offset ([`super::camera_bias`]).
+    cameras: Vec<Option<u32>>,
     /// The points whose camera is known, for the chip fit.
     projected: Vec<Projected>,
     near_robot: bool,
@@ -268,6 +274,34 @@ impl Candidate {
         })
     }
 
+    /// Each point's camera and its weights in the fitted position and velocity at the last
+    /// point (the least-squares line is linear in the points; removing the deceleration only
+    /// adds a known term).
+    fn weights(&self) -> Vec<(Option<u32>, f64, f64)> {
+        let Some(&(t_last, _)) = self.points.last() else {
+            return Vec::new();
+        };
+        let n = self.points.len() as f64;
+        let mean_tau = self.points.iter().map(|(t, _)| t - t_last).sum::<f64>() / n;
+        let s_tt: f64 = self
+            .points
+            .iter()
+            .map(|(t, _)| (t - t_last - mean_tau).powi(2))
+            .sum();
+        self.points
+            .iter()
+            .zip(&self.cameras)
+            .map(|((t, _), camera)| {
+                let w = if s_tt > 0.0 {
+                    (t - t_last - mean_tau) / s_tt
+                } else {
+                    0.0
+                };
+                (*camera, 1.0 / n - mean_tau * w, w)
+            })
+            .collect()
+    }
+
     /// Where the candidate expects the ball at `t`, and how far from it a point may lie.
     fn accepts(&self, t: f64, z: Vector2<f64>, config: &BallFilterConfig) -> bool {
         let Some(&(t_last, z_last)) = self.points.last() else {
@@ -309,6 +343,7 @@ pub struct BallFilter {
     chip_model: ChipModel,
     field: Option<FieldBounds>,
     chip: ChipTracker,
+    biases: CameraBiases,
     /// Whether detections came with camera positions: heights are known then.
     heights_known: bool,
     track: Option<Track>,
@@ -324,6 +359,7 @@ impl BallFilter {
             chip_model: ChipModel::default(),
             field: None,
             chip: ChipTracker::default(),
+            biases: CameraBiases::default(),
             heights_known: false,
             track: None,
             candidates: Vec::new(),
@@ -355,12 +391,23 @@ impl BallFilter {
 
     /// Takes one detection; detections must come in non-decreasing time.
     pub fn update(&mut self, m: BallMeasurement) {
+        let near = self
+            .track
+            .map_or(m.pos, |track| track.propagate(m.t - track.t, &self.model).0);
+        let camera_index = self.biases.index(m.view, near);
+        let sigma_m = m.view.map_or(0.0, |v| v.sigma_m);
+        self.biases.moved_to(camera_index, near, sigma_m);
+        let m = BallMeasurement {
+            pos: m.pos - self.biases.mean(camera_index),
+            ..m
+        };
         let config = &self.config;
         if self
             .track
             .is_some_and(|track| m.t - track.last_seen > config.max_coast_s)
         {
             self.track = None;
+            self.biases.decouple();
             self.stats.lost += 1;
             self.chip.reset();
         }
@@ -400,13 +447,17 @@ impl BallFilter {
             };
             let mut cov = track.cov;
             cov.predict(dt, sigma_a * sigma_a);
-            let gain = cov.gain(r);
+            // The gains in the state extended by the cameras' offsets (`camera_bias`).
+            let mut biases = self.biases.clone();
+            biases.predict(dt);
+            let gain = biases.gain(&cov, camera_index, r);
             let innovation = m.pos - pos;
             if innovation.norm_squared() / gain.s <= config.gate_chi2 {
-                cov.update(gain);
+                biases.update(&mut cov, &gain, innovation);
+                self.biases = biases;
                 track.t = m.t.max(track.t);
-                track.pos = pos + innovation * gain.k_pos;
-                track.vel = vel + innovation * gain.k_vel;
+                track.pos = pos + innovation * gain.k_pos();
+                track.vel = vel + innovation * gain.k_vel();
                 track.cov = cov;
                 track.last_seen = track.t;
                 let speed = track.vel.norm();
@@ -440,6 +491,7 @@ impl BallFilter {
     /// The flight's bounces ended at `t`: the ball rolls on from `pos` with `vel`.
     fn roll_from(&mut self, t: f64, pos: Vector2<f64>, vel: Vector2<f64>) {
         self.chip.land();
+        self.biases.decouple();
         let Some(track) = &mut self.track else {
             return;
         };
@@ -484,8 +536,10 @@ impl BallFilter {
         };
         if candidate.points.len() >= MAX_CANDIDATE_POINTS {
             candidate.points.remove(0);
+            candidate.cameras.remove(0);
         }
         candidate.points.push((m.t, m.pos));
+        candidate.cameras.push(m.view.map(|v| v.id));
         if let Some(p) = m.projected() {
             if candidate.projected.len() >= MAX_CANDIDATE_POINTS {
                 candidate.projected.remove(0);
@@ -527,13 +581,15 @@ impl BallFilter {
         let restart_t = candidate.points.first().map_or(fit.t, |p| p.0);
         self.chip
             .restart(restart_t, &candidate.projected, config.measurement_sigma_m);
-        self.candidates.remove(index);
+        let candidate = self.candidates.remove(index);
         self.stats.restarts += 1;
+        let mut cov = fit.cov;
+        self.biases.restart(&mut cov, &candidate.weights());
         self.track = Some(Track {
             t: fit.t,
             pos: fit.pos,
             vel: fit.vel,
-            cov: fit.cov,
+            cov,
             v0: fit.vel.norm() + self.model.acc_slide_mps2 * (fit.t - restart_t),
             restart_t,
             near_robot,

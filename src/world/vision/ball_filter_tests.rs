@@ -1,6 +1,7 @@
 //! Tests of the ball filter: kicks, occlusions, false balls, the game-ball rule and chips.
 
 use super::*;
+use crate::world::vision::camera_bias::CALIBRATION_SIGMA_M;
 
 /// A deterministic pseudo-random N(0, σ) sequence (Box–Muller on a xorshift).
 struct Noise(u64);
@@ -69,6 +70,7 @@ fn seen(t: f64, pos: Vector2<f64>) -> BallMeasurement {
         pos,
         near_robot: false,
         camera: None,
+        view: None,
     }
 }
 
@@ -337,6 +339,7 @@ fn a_chip_seen_by_two_cameras_is_flown_in_3d_without_extra_restarts() {
                 pos: seen + noise.offset(0.002),
                 near_robot: false,
                 camera: Some(*camera),
+                view: None,
             });
         }
         let t_state = t + 0.006;
@@ -384,6 +387,7 @@ fn a_flat_kick_stays_on_the_ground() {
                 pos: pos + noise.offset(0.002),
                 near_robot: false,
                 camera: Some(*camera),
+                view: None,
             });
         }
         if t > 0.05 {
@@ -391,4 +395,55 @@ fn a_flat_kick_stays_on_the_ground() {
         }
     }
     assert_eq!(filter.stats().chips, 0);
+}
+
+#[test]
+fn a_resting_ball_seen_40_mm_apart_by_two_cameras_rests_and_its_kick_is_found() {
+    // Two cameras whose calibration is not determined yet see the ball 20 mm either side of
+    // where it is (40 mm apart), camera 1 8 ms after camera 0; at t = 1 s it is kicked at
+    // 2 m/s along +x.
+    let mut filter = BallFilter::new(BallFilterConfig::default());
+    let mut noise = Noise(17);
+    let t_kick = 1.0;
+    let mut kick_seen = None;
+    for t in frames(90) {
+        for (id, t_cam, error_x) in [(0, t, 0.02), (1, t + 0.008, -0.02)] {
+            let (pos, _) = truth(t_cam, t_kick, 2.0);
+            filter.update(BallMeasurement {
+                view: Some(CameraView {
+                    id,
+                    sigma_m: CALIBRATION_SIGMA_M,
+                }),
+                ..seen(
+                    t_cam,
+                    pos + Vector2::new(error_x, 0.0) + noise.offset(0.002),
+                )
+            });
+            let Some(state) = filter.state_at(t_cam) else {
+                continue;
+            };
+            let (pos, vel) = truth(t_cam, t_kick, 2.0);
+            if (0.3..t_kick).contains(&t_cam) {
+                // At rest: where the cameras agree on average, and still.
+                assert!(state.vel.norm() < 0.25, "at {t_cam}: {:?}", state.vel);
+                assert!(
+                    (state.pos - pos).norm() < 0.01,
+                    "at {t_cam}: {:?}",
+                    state.pos
+                );
+            }
+            if t_cam >= t_kick && kick_seen.is_none() && state.vel.norm() > 1.0 {
+                kick_seen = Some(t_cam);
+            }
+            if t_cam >= t_kick + 0.1 {
+                assert!(
+                    (state.vel - vel).norm() < 0.2,
+                    "at {t_cam}: {:?}",
+                    state.vel
+                );
+            }
+        }
+    }
+    let kick_seen = kick_seen.expect("the kick shows as a velocity jump");
+    assert!(kick_seen - t_kick < 0.05, "kick seen at {kick_seen}");
 }

@@ -14,7 +14,7 @@
 //! per [`SOLVE_EVERY_S`] of capture time from sums accumulated over the whole game, so
 //! memory stays constant.
 
-use std::collections::{BTreeMap, VecDeque};
+use std::collections::{BTreeMap, BTreeSet, VecDeque};
 
 use nalgebra::{DMatrix, DVector, Vector2, Vector3};
 
@@ -97,6 +97,10 @@ pub struct CameraAlignment {
     pairs: u64,
     last_solve_t: Option<f64>,
     corrections: BTreeMap<u32, Correction>,
+    /// Cameras whose correction is known to [`MAX_CORRECTION_SIGMA_M`] (applied or not).
+    determined: BTreeSet<u32>,
+    /// The last solve's corrections of the cameras not determined (not applied).
+    estimates: BTreeMap<u32, Correction>,
 }
 
 impl CameraAlignment {
@@ -121,6 +125,23 @@ impl CameraAlignment {
     /// The current corrections by camera id.
     pub fn corrections(&self) -> &BTreeMap<u32, Correction> {
         &self.corrections
+    }
+
+    /// Whether the correction of `camera` is known to [`MAX_CORRECTION_SIGMA_M`]: its
+    /// detections (corrected when the correction is significant) then agree with the other
+    /// cameras' to within a third of one detection's σ.
+    pub fn determined(&self, camera: u32) -> bool {
+        self.determined.contains(&camera)
+    }
+
+    /// How far (m) a detection of a camera whose correction is not determined at `pos` lies
+    /// from where the cameras agree, by the last solve's estimate of its correction there
+    /// (`None` before the first solve, and for a determined camera, whose remaining error is
+    /// below [`MAX_CORRECTION_SIGMA_M`]).
+    pub fn disagreement(&self, camera: u32, pos: Vector2<f64>) -> Option<f64> {
+        self.estimates
+            .get(&camera)
+            .map(|c| (c.apply(pos) - pos).norm())
     }
 
     /// A detection of `camera` corrected (unchanged until corrections are solved).
@@ -246,23 +267,33 @@ impl CameraAlignment {
         let x = cholesky.solve(rhs);
         let covariance = gauge_free(&cholesky.inverse(), &self.centres) * PAIR_SIGMA_M.powi(2);
         let levers = levers(normal);
+        self.determined = self
+            .centres
+            .keys()
+            .enumerate()
+            .filter(|(k, _)| determined(&covariance, k * 3, levers[*k]))
+            .map(|(_, id)| *id)
+            .collect();
+        let correction = |k: usize, centre: Vector2<f64>| Correction {
+            shift: Vector2::new(x[3 * k], x[3 * k + 1]),
+            rotation_rad: x[3 * k + 2],
+            centre,
+        };
+        self.estimates = self
+            .centres
+            .iter()
+            .enumerate()
+            .filter(|(_, (id, _))| !self.determined.contains(id))
+            .map(|(k, (id, centre))| (*id, correction(k, *centre)))
+            .collect();
         self.corrections = self
             .centres
             .iter()
             .enumerate()
-            .filter(|(k, _)| {
-                determined(&covariance, k * 3, levers[*k]) && significant(&x, k * 3, levers[*k])
+            .filter(|(k, (id, _))| {
+                self.determined.contains(id) && significant(&x, k * 3, levers[*k])
             })
-            .map(|(k, (id, centre))| {
-                (
-                    *id,
-                    Correction {
-                        shift: Vector2::new(x[3 * k], x[3 * k + 1]),
-                        rotation_rad: x[3 * k + 2],
-                        centre: *centre,
-                    },
-                )
-            })
+            .map(|(k, (id, centre))| (*id, correction(k, *centre)))
             .collect();
     }
 }

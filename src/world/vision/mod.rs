@@ -15,6 +15,7 @@
 
 pub mod ball_filter;
 pub mod camera_alignment;
+pub mod camera_bias;
 pub mod chip;
 pub mod kalman;
 pub mod robot_filter;
@@ -33,6 +34,7 @@ pub use robot_filter::{RobotFilterConfig, RobotMeasurement, RobotTrack};
 pub use robot_tracks::{AssociationStats, RobotTracks};
 
 use self::camera_alignment::CameraAlignment;
+use self::camera_bias::CameraView;
 use super::clock::ClockSync;
 use super::frame::{BallState, RobotKey, RobotState, Team};
 use super::geometry::{BallModel, ChipModel};
@@ -312,6 +314,13 @@ impl VisionWorld {
                 pos,
                 near_robot,
                 camera,
+                view: Some(CameraView {
+                    id: packet.camera,
+                    sigma_m: camera_bias::prior_sigma(
+                        self.alignment.determined(packet.camera),
+                        self.alignment.disagreement(packet.camera, raw),
+                    ),
+                }),
             });
         }
     }
