@@ -99,8 +99,8 @@ pub struct CameraAlignment {
     corrections: BTreeMap<u32, Correction>,
     /// Cameras whose correction is known to [`MAX_CORRECTION_SIGMA_M`] (applied or not).
     determined: BTreeSet<u32>,
-    /// The last solve's corrections of the cameras not determined (not applied).
-    estimates: BTreeMap<u32, Correction>,
+    /// The last solve's parameters and their covariance (gauge removed).
+    solution: Option<(DVector<f64>, DMatrix<f64>)>,
 }
 
 impl CameraAlignment {
@@ -134,14 +134,50 @@ impl CameraAlignment {
         self.determined.contains(&camera)
     }
 
-    /// How far (m) a detection of a camera whose correction is not determined at `pos` lies
-    /// from where the cameras agree, by the last solve's estimate of its correction there
-    /// (`None` before the first solve, and for a determined camera, whose remaining error is
-    /// below [`MAX_CORRECTION_SIGMA_M`]).
+    /// How far apart (m) a camera whose correction is not determined and the camera it
+    /// disagrees with most see a point at `pos`, by the last solve: the largest difference of
+    /// their estimated corrections there that is significant — at least three standard
+    /// deviations of that difference (from the solve's covariance) and at least
+    /// [`MIN_CORRECTION_M`]; 0 when none is. Differences at a point are what the overlaps
+    /// observe directly (a ball resting where four cameras meet pins them within seconds),
+    /// while each camera's own correction waits for overlaps all along its seams. `None`
+    /// before the first solve, and for a determined camera, whose remaining error is below
+    /// [`MAX_CORRECTION_SIGMA_M`].
     pub fn disagreement(&self, camera: u32, pos: Vector2<f64>) -> Option<f64> {
-        self.estimates
-            .get(&camera)
-            .map(|c| (c.apply(pos) - pos).norm())
+        if self.determined.contains(&camera) {
+            return None;
+        }
+        let (x, covariance) = self.solution.as_ref()?;
+        let c = self.centres.keys().position(|id| *id == camera)?;
+        // d(correction at pos)/d(shift x, shift y, rotation) of camera k, per axis.
+        let jacobian = |k: usize| {
+            let r = pos - self.centre(k);
+            [[1.0, 0.0, -r.y], [0.0, 1.0, r.x]]
+        };
+        let mut largest = 0.0f64;
+        for d in (0..self.centres.len()).filter(|d| *d != c) {
+            let (jc, jd) = (jacobian(c), jacobian(d));
+            let mut diff2 = 0.0;
+            let mut var = 0.0;
+            for axis in 0..2 {
+                let terms: Vec<(usize, f64)> = (0..3)
+                    .map(|p| (3 * c + p, jc[axis][p]))
+                    .chain((0..3).map(|p| (3 * d + p, -jd[axis][p])))
+                    .collect();
+                let mean: f64 = terms.iter().map(|(i, a)| a * x[*i]).sum();
+                diff2 += mean * mean;
+                for (i, a) in &terms {
+                    for (j, b) in &terms {
+                        var += a * b * covariance[(*i, *j)];
+                    }
+                }
+            }
+            let diff = diff2.sqrt();
+            if diff >= MIN_CORRECTION_M.max(3.0 * var.max(0.0).sqrt()) {
+                largest = largest.max(diff);
+            }
+        }
+        Some(largest)
     }
 
     /// A detection of `camera` corrected (unchanged until corrections are solved).
@@ -279,13 +315,6 @@ impl CameraAlignment {
             rotation_rad: x[3 * k + 2],
             centre,
         };
-        self.estimates = self
-            .centres
-            .iter()
-            .enumerate()
-            .filter(|(_, (id, _))| !self.determined.contains(id))
-            .map(|(k, (id, centre))| (*id, correction(k, *centre)))
-            .collect();
         self.corrections = self
             .centres
             .iter()
@@ -295,6 +324,7 @@ impl CameraAlignment {
             })
             .map(|(k, (id, centre))| (*id, correction(k, *centre)))
             .collect();
+        self.solution = Some((x, covariance));
     }
 }
 

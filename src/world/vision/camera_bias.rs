@@ -41,19 +41,18 @@ pub struct CameraView {
     pub sigma_m: f64,
 }
 
-/// The prior σ (per axis) of a camera's offset: the `disagreement` the alignment's last
-/// solve estimates for it where the ball is (the length of its correction there, not yet
-/// applied, see [`super::camera_alignment::CameraAlignment::disagreement`]) as an RMS per
-/// axis, at most [`CALIBRATION_SIGMA_M`]. Zero (no offset) when the alignment has
-/// `determined` its correction, before its first solve (like the corrections, the offsets
-/// wait for its evidence, [`super::camera_alignment::MIN_PAIRS`] pairs), and when the
-/// estimate is below [`super::camera_alignment::MIN_CORRECTION_M`] (3 mm, the size of a
-/// correction the alignment leaves unapplied as noise): well-calibrated cameras are
-/// filtered as unbiased.
+/// The prior σ (per axis) of a camera's offset: half the `disagreement` the alignment's last
+/// solve finds significant between it and another camera where the ball is (see
+/// [`super::camera_alignment::CameraAlignment::disagreement`]; each of the two is off by
+/// about half of it), as an RMS per axis, at most [`CALIBRATION_SIGMA_M`]. Zero (no offset)
+/// when the alignment has `determined` the camera's correction, before its first solve (like
+/// the corrections, the offsets wait for its evidence,
+/// [`super::camera_alignment::MIN_PAIRS`] pairs), and when no disagreement is significant:
+/// well-calibrated cameras are filtered as unbiased.
 pub fn prior_sigma(determined: bool, disagreement: Option<f64>) -> f64 {
     match disagreement {
-        Some(d) if !determined && d >= super::camera_alignment::MIN_CORRECTION_M => {
-            (d / std::f64::consts::SQRT_2).min(CALIBRATION_SIGMA_M)
+        Some(d) if !determined && d > 0.0 => {
+            (d / 2.0 / std::f64::consts::SQRT_2).min(CALIBRATION_SIGMA_M)
         }
         _ => 0.0,
     }
