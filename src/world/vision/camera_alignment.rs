@@ -498,6 +498,35 @@ mod tests {
     }
 
     #[test]
+    fn a_resting_ball_where_four_cameras_meet_shows_their_disagreement_there() {
+        let mut alignment = CameraAlignment::default();
+        alignment.set_cameras(&cameras());
+        let errors = errors();
+        let seen = |c: usize, p: Vector2<f64>| p - (errors[c].apply(p) - p);
+        let p = Vector2::new(0.0, 0.0);
+        for i in 0..180 {
+            let t = f64::from(i) / 60.0;
+            for c in 0..4 {
+                alignment.observe_ball(c as u32, t + 0.004 * c as f64, seen(c, p));
+            }
+        }
+        // One point pins the differences there, not the corrections (nor their rotations).
+        assert!(alignment.pairs() > MIN_PAIRS);
+        assert!((0..4).all(|c| !alignment.determined(c)));
+        assert!(alignment.corrections().is_empty());
+        for c in 0..4 {
+            let want = (0..4)
+                .map(|d| (errors[c].apply(p) - errors[d].apply(p)).norm())
+                .fold(0.0, f64::max);
+            let got = alignment.disagreement(c as u32, p).unwrap();
+            assert!((got - want).abs() < 0.001, "camera {c}: {got} vs {want}");
+            // Far from the ball the solve knows nothing significant.
+            let far = alignment.disagreement(c as u32, Vector2::new(-4.0, 2.5));
+            assert_eq!(far, Some(0.0), "camera {c}");
+        }
+    }
+
+    #[test]
     fn nothing_changes_without_overlap_data() {
         let mut alignment = CameraAlignment::default();
         alignment.set_cameras(&cameras());
