@@ -6,15 +6,18 @@
 //! takes them as unbiased reads as motion (the resting ball at the centre of four cameras of
 //! `realism-11v11` "moved" at 2 m/s). Real trackers keep one ball filter per camera and fuse
 //! them; here the ball filter's state is extended instead by each such camera's offset, a
-//! random constant with prior N(0, [`CALIBRATION_SIGMA_M`]²) per axis: a detection of camera
-//! c measures position + offset_c. The joint covariance (position, velocity and the offsets,
-//! one per axis, shared by x and y like [`AxisCov`]) decides how each innovation is split:
-//! seen by one camera only, the ball's motion takes it (an offset has no process noise, the
-//! ball has); seen by several at once, their disagreement goes to the offsets. A camera's first
-//! detection is thus one uncertain by the calibration disagreement, not a jump; velocities
-//! come from the motion of the ball, not from which camera saw it; the position is where the
-//! cameras agree on average (the priors are equal). A camera whose correction is determined
-//! has no offset: the alignment corrects its detections.
+//! random constant with prior N(0, σ²) per axis, σ from what the alignment's last solve
+//! finds the camera to disagree with another by where the ball is ([`prior_sigma`]): a
+//! detection of camera c measures position + offset_c. The joint covariance (position,
+//! velocity and the offsets, one per axis, shared by x and y like [`AxisCov`]) decides how
+//! each innovation is split: seen by one camera only, the ball's motion takes it (an offset
+//! has no process noise, the ball has); seen by several at once, their disagreement goes to
+//! the offsets. A camera's first detection is thus one uncertain by the calibration
+//! disagreement, not a jump; velocities come from the motion of the ball, not from which
+//! camera saw it; the position is where the cameras agree on average. An offset holds where
+//! it was learnt and fades towards its prior as the ball moves ([`DECORRELATION_M`]). A
+//! camera whose correction is determined, or that disagrees with none significantly, has no
+//! offset.
 
 use nalgebra::{DMatrix, Vector2};
 
