@@ -14,7 +14,7 @@
 //! per [`SOLVE_EVERY_S`] of capture time from sums accumulated over the whole game, so
 //! memory stays constant.
 
-use std::collections::{BTreeMap, VecDeque};
+use std::collections::{BTreeMap, BTreeSet, VecDeque};
 
 use nalgebra::{DMatrix, DVector, Vector2, Vector3};
 
@@ -97,6 +97,10 @@ pub struct CameraAlignment {
     pairs: u64,
     last_solve_t: Option<f64>,
     corrections: BTreeMap<u32, Correction>,
+    /// Cameras whose correction is known to [`MAX_CORRECTION_SIGMA_M`] (applied or not).
+    determined: BTreeSet<u32>,
+    /// The last solve's parameters and their covariance (gauge removed).
+    solution: Option<(DVector<f64>, DMatrix<f64>)>,
 }
 
 impl CameraAlignment {
@@ -121,6 +125,59 @@ impl CameraAlignment {
     /// The current corrections by camera id.
     pub fn corrections(&self) -> &BTreeMap<u32, Correction> {
         &self.corrections
+    }
+
+    /// Whether the correction of `camera` is known to [`MAX_CORRECTION_SIGMA_M`]: its
+    /// detections (corrected when the correction is significant) then agree with the other
+    /// cameras' to within a third of one detection's σ.
+    pub fn determined(&self, camera: u32) -> bool {
+        self.determined.contains(&camera)
+    }
+
+    /// How far apart (m) a camera whose correction is not determined and the camera it
+    /// disagrees with most see a point at `pos`, by the last solve: the largest difference of
+    /// their estimated corrections there that is significant — at least three standard
+    /// deviations of that difference (from the solve's covariance) and at least
+    /// [`MIN_CORRECTION_M`]; 0 when none is. Differences at a point are what the overlaps
+    /// observe directly (a ball resting where four cameras meet pins them within seconds),
+    /// while each camera's own correction waits for overlaps all along its seams. `None`
+    /// before the first solve, and for a determined camera, whose remaining error is below
+    /// [`MAX_CORRECTION_SIGMA_M`].
+    pub fn disagreement(&self, camera: u32, pos: Vector2<f64>) -> Option<f64> {
+        if self.determined.contains(&camera) {
+            return None;
+        }
+        let (x, covariance) = self.solution.as_ref()?;
+        let c = self.centres.keys().position(|id| *id == camera)?;
+        // d(correction at pos)/d(shift x, shift y, rotation) of camera k, per axis.
+        let jacobian = |k: usize| {
+            let r = pos - self.centre(k);
+            [[1.0, 0.0, -r.y], [0.0, 1.0, r.x]]
+        };
+        let mut largest = 0.0f64;
+        for d in (0..self.centres.len()).filter(|d| *d != c) {
+            let (jc, jd) = (jacobian(c), jacobian(d));
+            let mut diff2 = 0.0;
+            let mut var = 0.0;
+            for axis in 0..2 {
+                let terms: Vec<(usize, f64)> = (0..3)
+                    .map(|p| (3 * c + p, jc[axis][p]))
+                    .chain((0..3).map(|p| (3 * d + p, -jd[axis][p])))
+                    .collect();
+                let mean: f64 = terms.iter().map(|(i, a)| a * x[*i]).sum();
+                diff2 += mean * mean;
+                for (i, a) in &terms {
+                    for (j, b) in &terms {
+                        var += a * b * covariance[(*i, *j)];
+                    }
+                }
+            }
+            let diff = diff2.sqrt();
+            if diff >= MIN_CORRECTION_M.max(3.0 * var.max(0.0).sqrt()) {
+                largest = largest.max(diff);
+            }
+        }
+        Some(largest)
     }
 
     /// A detection of `camera` corrected (unchanged until corrections are solved).
@@ -246,24 +303,28 @@ impl CameraAlignment {
         let x = cholesky.solve(rhs);
         let covariance = gauge_free(&cholesky.inverse(), &self.centres) * PAIR_SIGMA_M.powi(2);
         let levers = levers(normal);
+        self.determined = self
+            .centres
+            .keys()
+            .enumerate()
+            .filter(|(k, _)| determined(&covariance, k * 3, levers[*k]))
+            .map(|(_, id)| *id)
+            .collect();
+        let correction = |k: usize, centre: Vector2<f64>| Correction {
+            shift: Vector2::new(x[3 * k], x[3 * k + 1]),
+            rotation_rad: x[3 * k + 2],
+            centre,
+        };
         self.corrections = self
             .centres
             .iter()
             .enumerate()
-            .filter(|(k, _)| {
-                determined(&covariance, k * 3, levers[*k]) && significant(&x, k * 3, levers[*k])
+            .filter(|(k, (id, _))| {
+                self.determined.contains(id) && significant(&x, k * 3, levers[*k])
             })
-            .map(|(k, (id, centre))| {
-                (
-                    *id,
-                    Correction {
-                        shift: Vector2::new(x[3 * k], x[3 * k + 1]),
-                        rotation_rad: x[3 * k + 2],
-                        centre: *centre,
-                    },
-                )
-            })
+            .map(|(k, (id, centre))| (*id, correction(k, *centre)))
             .collect();
+        self.solution = Some((x, covariance));
     }
 }
 
@@ -434,6 +495,35 @@ mod tests {
             alignment.observe_ball(1, t + 0.008, Vector2::new(0.0, y + 0.008));
         }
         assert_eq!(alignment.pairs(), resting);
+    }
+
+    #[test]
+    fn a_resting_ball_where_four_cameras_meet_shows_their_disagreement_there() {
+        let mut alignment = CameraAlignment::default();
+        alignment.set_cameras(&cameras());
+        let errors = errors();
+        let seen = |c: usize, p: Vector2<f64>| p - (errors[c].apply(p) - p);
+        let p = Vector2::new(0.0, 0.0);
+        for i in 0..180 {
+            let t = f64::from(i) / 60.0;
+            for c in 0..4 {
+                alignment.observe_ball(c as u32, t + 0.004 * c as f64, seen(c, p));
+            }
+        }
+        // One point pins the differences there, not the corrections (nor their rotations).
+        assert!(alignment.pairs() > MIN_PAIRS);
+        assert!((0..4).all(|c| !alignment.determined(c)));
+        assert!(alignment.corrections().is_empty());
+        for c in 0..4 {
+            let want = (0..4)
+                .map(|d| (errors[c].apply(p) - errors[d].apply(p)).norm())
+                .fold(0.0, f64::max);
+            let got = alignment.disagreement(c as u32, p).unwrap();
+            assert!((got - want).abs() < 0.001, "camera {c}: {got} vs {want}");
+            // Far from the ball the solve knows nothing significant.
+            let far = alignment.disagreement(c as u32, Vector2::new(-4.0, 2.5));
+            assert_eq!(far, Some(0.0), "camera {c}");
+        }
     }
 
     #[test]
