@@ -46,30 +46,17 @@ fn lines(r: &ValidationReport) -> Vec<(String, String, String, String)> {
         row(
             "maneuver_accuracy",
             r.maneuver_accuracy,
-            format!(
-                "{} possessions",
-                r.maneuver_confusion.counts.iter().flatten().sum::<u64>()
-            ),
+            format!("{} possessions", r.maneuver_confusion.total()),
         ),
         row(
             "maneuver_accuracy_kicked",
             r.maneuver_accuracy_kicked,
-            format!(
-                "{} possessions",
-                r.maneuver_confusion_kicked
-                    .counts
-                    .iter()
-                    .flatten()
-                    .sum::<u64>()
-            ),
+            format!("{} possessions", r.maneuver_confusion_kicked.total()),
         ),
         row(
             "sda_accuracy",
             r.sda_accuracy,
-            format!(
-                "{} possessions",
-                r.sda_confusion.counts.iter().flatten().sum::<u64>()
-            ),
+            format!("{} possessions", r.sda_confusion.total()),
         ),
         row(
             "kick_precision",

@@ -89,11 +89,15 @@ impl Confusion {
         self.counts[row][column] += 1;
     }
 
+    /// Everything counted.
+    pub fn total(&self) -> u64 {
+        self.counts.iter().flatten().sum()
+    }
+
     /// The share on the diagonal of everything counted (`None` when nothing was).
     pub fn accuracy(&self) -> Option<f64> {
-        let total: u64 = self.counts.iter().flatten().sum();
         let right: u64 = (0..self.rows.len()).map(|i| self.counts[i][i]).sum();
-        ratio(right, total)
+        ratio(right, self.total())
     }
 }
 
