@@ -62,14 +62,26 @@ pub(super) fn play(context: &Context, minutes: f64, seed: u64) -> anyhow::Result
     ))
 }
 
+/// How many standard deviations of the kicker's speed spread a planned pass stays below the
+/// receivable speed: 3, the usual three-sigma margin. A pass planned to arrive exactly at the
+/// events' `receiver_max_ball_speed_mps` arrives faster half the time (the kicker's 2 % spread
+/// is 0.08 m/s at 4 m/s), and the events then rightly call it a clear: 22 of 46 passes of a
+/// 20-minute game were.
+const PASS_SPEED_MARGIN_SIGMAS: f64 = 3.0;
+
 /// The executor of free play: the configured labeller thresholds, and passes sized for the
-/// receiver (see [`crate::executor::params::KickParams::pass_arrival_speed_mps`]).
+/// receiver (see [`crate::executor::params::KickParams::pass_arrival_speed_mps`]): to arrive
+/// [`PASS_SPEED_MARGIN_SIGMAS`] of the simulated kicker's speed spread (at the fastest pass)
+/// below the speed a robot still receives.
 fn free_play_executor(context: &Context) -> ExecutorParams {
     let mut executor = ExecutorParams {
         labels: context.config.labels.clone(),
         ..ExecutorParams::default()
     };
-    executor.kick.pass_arrival_speed_mps = Some(context.config.events.receiver_max_ball_speed_mps);
+    let spread_mps = context.config.sim.robot.kick_speed_noise_rel * executor.labels.pass_speed_mps;
+    executor.kick.pass_arrival_speed_mps = Some(
+        context.config.events.receiver_max_ball_speed_mps - PASS_SPEED_MARGIN_SIGMAS * spread_mps,
+    );
     executor
 }
 
