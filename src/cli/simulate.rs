@@ -11,13 +11,12 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context as _, bail};
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use prost::Message as _;
 
 use super::simulate_external::{self, External};
+use super::simulate_game::write_log;
 use super::{Context, Outcome};
 use crate::executor::ExecutorParams;
-use crate::input::log_format::type_id;
-use crate::input::{LogWriter, WriteOptions};
+use crate::input::WriteOptions;
 use crate::link::SimulatorAddress;
 use crate::link::config::{DEFAULT_VISION, parse_listen};
 use crate::output::sim_table::{SimFormat, write_rows};
@@ -25,7 +24,7 @@ use crate::sim::episode::{EpisodeResult, EpisodeSpec, Recording, Timed, VisionPe
 use crate::sim::policy::{ExperimentPolicy, RobotDecision};
 use crate::sim::scenario::{self, Approach, Experiment, Opponent};
 use crate::sim::{
-    PerfectPerception, Row, SimPacket, SimParams, episode_specs, run_all, run_episode, summarise,
+    PerfectPerception, Row, SimParams, episode_specs, run_all, run_episode, summarise,
 };
 
 #[derive(Debug, Args)]
@@ -175,15 +174,11 @@ fn write_recording(
     let log_path = dir.join(format!("{stem}.log"));
     let file =
         File::create(&log_path).with_context(|| format!("creating {}", log_path.display()))?;
-    let mut log = LogWriter::new(BufWriter::new(file), WriteOptions::default())?;
-    for packet in &recording.packets {
-        let (kind, bytes) = match packet {
-            SimPacket::Vision { packet, .. } => (type_id::VISION_2014, packet.encode_to_vec()),
-            SimPacket::Referee { packet, .. } => (type_id::REFEREE, packet.encode_to_vec()),
-        };
-        log.write_record(packet.receive_ns(), kind, &bytes)?;
-    }
-    log.finish()?.flush()?;
+    write_log(
+        BufWriter::new(file),
+        &recording.packets,
+        WriteOptions::default(),
+    )?;
     let csv_path = dir.join(format!("{stem}.decisions.csv"));
     let file =
         File::create(&csv_path).with_context(|| format!("creating {}", csv_path.display()))?;

@@ -5,7 +5,7 @@
 //! plays its games here too.
 
 use std::fs::File;
-use std::io::{BufWriter, Write as _};
+use std::io::{BufWriter, Write};
 use std::path::Path;
 
 use anyhow::{Context as _, bail};
@@ -18,6 +18,7 @@ use crate::input::mcap_writer::{McapWriteOptions, McapWriter};
 use crate::input::{LogWriter, WriteOptions};
 use crate::sim::SimPacket;
 use crate::sim::episode::VisionPerception;
+use crate::sim::game::teams::GameDecision;
 use crate::sim::game::{Game, GameConfig, GameSpec, run_game};
 use crate::sim::vision::receive_ns_at;
 
@@ -104,48 +105,49 @@ pub(super) fn write_game(path: &Path, game: &Game, processing_s: f64) -> anyhow:
             gzip: false,
             index: true,
         };
-        let mut log = LogWriter::new(out, options)?;
-        for packet in &game.packets {
-            let (kind, bytes) = encode(packet);
-            log.write_record(packet.receive_ns(), kind, &bytes)?;
-        }
-        log.finish()?.flush()?;
-        return Ok(());
+        return write_log(out, &game.packets, options);
     }
     let options = McapWriteOptions {
         source: Some("ssl-skills simulate game".to_owned()),
         ..McapWriteOptions::default()
     };
     let mut mcap = McapWriter::new(out, &options)?;
+    let write_decision = |mcap: &mut McapWriter<_>, d: &GameDecision| -> anyhow::Result<()> {
+        let json = serde_json::to_vec(d)?;
+        let t = receive_ns_at(d.t_s, processing_s);
+        mcap.write_json(DECISIONS_TOPIC, "GameDecision", DECISION_SCHEMA, t, &json)?;
+        Ok(())
+    };
     let mut decisions = game.decisions.iter().peekable();
     for packet in &game.packets {
         let receive_ns = packet.receive_ns();
         // Each tick's decisions go out with the frame they acted on.
         while let Some(d) = decisions.next_if(|d| receive_ns_at(d.t_s, processing_s) <= receive_ns)
         {
-            let json = serde_json::to_vec(d)?;
-            mcap.write_json(
-                DECISIONS_TOPIC,
-                "GameDecision",
-                DECISION_SCHEMA,
-                receive_ns_at(d.t_s, processing_s),
-                &json,
-            )?;
+            write_decision(&mut mcap, d)?;
         }
         let (kind, bytes) = encode(packet);
         mcap.write_record(receive_ns, kind, &bytes)?;
     }
     for d in decisions {
-        let t = receive_ns_at(d.t_s, processing_s);
-        mcap.write_json(
-            DECISIONS_TOPIC,
-            "GameDecision",
-            DECISION_SCHEMA,
-            t,
-            &serde_json::to_vec(d)?,
-        )?;
+        write_decision(&mut mcap, d)?;
     }
     mcap.finish()?.flush()?;
+    Ok(())
+}
+
+/// Writes the simulator's packets to `out` as an SSL log.
+pub(super) fn write_log<W: Write>(
+    out: W,
+    packets: &[SimPacket],
+    options: WriteOptions,
+) -> anyhow::Result<()> {
+    let mut log = LogWriter::new(out, options)?;
+    for packet in packets {
+        let (kind, bytes) = encode(packet);
+        log.write_record(packet.receive_ns(), kind, &bytes)?;
+    }
+    log.finish()?.flush()?;
     Ok(())
 }
 

@@ -27,6 +27,18 @@ pub enum KickTarget {
     Clear,
 }
 
+impl KickTarget {
+    pub const ALL: [KickTarget; 3] = [KickTarget::Pass, KickTarget::Shot, KickTarget::Clear];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            KickTarget::Pass => "pass",
+            KickTarget::Shot => "shot",
+            KickTarget::Clear => "clear",
+        }
+    }
+}
+
 /// How the ball's path after a kick ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
 #[serde(rename_all = "lowercase")]

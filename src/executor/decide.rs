@@ -7,7 +7,7 @@ use nalgebra::Vector2;
 use super::status::Decision;
 use crate::labels::LabelConfig;
 use crate::labels::evaluation::{evaluate_pass, evaluate_shot};
-use crate::labels::predicates::{aligned, possession_threat};
+use crate::labels::predicates::threat_and_aligned;
 use crate::labels::sda;
 use crate::world::{BallState, Frame, RobotState};
 
@@ -42,19 +42,14 @@ pub fn decide(
         Target::Point(p) => evaluate_pass(frame, robot.key, p, config),
         Target::Goal(sign) => evaluate_shot(frame, robot.key, sign, config),
     };
-    let is_aligned = aligned(
+    let (threat, is_aligned) = threat_and_aligned(
+        frame,
+        robot.key.team,
         robot.pos,
         ball.pos,
         target.point(frame),
-        config.epsilon_a,
-        config.epsilon_d_m,
+        config,
     );
-    let d_rho = (robot.pos - ball.pos).norm();
-    let d_t = frame
-        .team(robot.key.team.opponent())
-        .map(|r| (r.pos - ball.pos).norm())
-        .fold(f64::INFINITY, f64::min);
-    let threat = possession_threat(d_rho, d_t, config.m_enter, config.m_exit_m);
     Decision {
         evaluation,
         aligned: is_aligned,

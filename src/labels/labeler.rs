@@ -24,7 +24,7 @@ use nalgebra::Vector2;
 use super::config::LabelConfig;
 use super::evaluation::{Target, best_target, evaluate_pass, evaluate_shot};
 use super::maneuver::{classify, features};
-use super::predicates::{aligned, possession_threat};
+use super::predicates::{aligned, nearest_opponent_m, possession_threat};
 use super::row::{PossessionLabel, Side, Skill, THREAT_SAMPLE_RATE_HZ, ThreatSample};
 use super::sda;
 use crate::events::field::attacked_goal_sign;
@@ -318,10 +318,7 @@ impl Labeler {
                 continue;
             };
             let d_rho = (state.pos - ball.pos).norm();
-            let d_t = frame
-                .team(robot.team.opponent())
-                .map(|r| (r.pos - ball.pos).norm())
-                .fold(f64::INFINITY, f64::min);
+            let d_t = nearest_opponent_m(frame, robot.team, ball.pos);
             let threat =
                 possession_threat(d_rho, d_t, threat_params.m_enter, threat_params.m_exit_m);
             let t_s = frame.t_s - possession.t_start_s;
@@ -387,14 +384,7 @@ impl Labeler {
             pass_outcome: kick
                 .map(|k| k.outcome.name().to_owned())
                 .unwrap_or_default(),
-            kick_target: kick
-                .map(|k| match k.target {
-                    KickTarget::Pass => "pass",
-                    KickTarget::Shot => "shot",
-                    KickTarget::Clear => "clear",
-                })
-                .unwrap_or_default()
-                .to_owned(),
+            kick_target: kick.map(|k| k.target.name()).unwrap_or_default().to_owned(),
             receiver_team: receiver
                 .map(|r| r.team.name().to_owned())
                 .unwrap_or_default(),

@@ -3,6 +3,9 @@
 
 use nalgebra::Vector2;
 
+use super::LabelConfig;
+use crate::world::{Frame, Team};
+
 /// Alignment A (eq. 1): the robot faces the ball and the target, and the ball is close.
 ///
 /// The paper writes `φ̂ · (p_t − p_ρ)̂ < ε_a` with φ the direction from the robot to the ball;
@@ -28,6 +31,32 @@ pub fn aligned(
 /// possessor's and d_T the closest opponent's distance to the ball.
 pub fn possession_threat(d_rho_m: f64, d_t_m: f64, m_enter: f64, m_exit_m: f64) -> bool {
     d_rho_m + d_rho_m * m_enter > d_t_m || d_t_m < m_exit_m
+}
+
+/// d_T: the distance (m) from `ball` to the nearest robot of `team`'s opponents in `frame`
+/// (infinite when there is none).
+pub fn nearest_opponent_m(frame: &Frame, team: Team, ball: Vector2<f64>) -> f64 {
+    frame
+        .team(team.opponent())
+        .map(|r| (r.pos - ball).norm())
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// P (eq. 2) and A (eq. 1) of a robot of `team` at `pos`, the ball at `ball` and the target
+/// at `p_t`, against `frame`'s opponents, with `config`'s thresholds: what the executor, the
+/// simulator's truth and the validation compute alike.
+pub fn threat_and_aligned(
+    frame: &Frame,
+    team: Team,
+    pos: Vector2<f64>,
+    ball: Vector2<f64>,
+    p_t: Vector2<f64>,
+    config: &LabelConfig,
+) -> (bool, bool) {
+    let d_t = nearest_opponent_m(frame, team, ball);
+    let threat = possession_threat((pos - ball).norm(), d_t, config.m_enter, config.m_exit_m);
+    let is_aligned = aligned(pos, ball, p_t, config.epsilon_a, config.epsilon_d_m);
+    (threat, is_aligned)
 }
 
 #[cfg(test)]

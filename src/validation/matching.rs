@@ -70,23 +70,33 @@ pub struct Confusion {
 }
 
 impl Confusion {
-    /// The four skills by both sides, plus the unmatched column.
-    pub fn skills() -> Self {
-        let names: Vec<String> = Skill::ALL.iter().map(|s| s.code().to_owned()).collect();
-        let mut columns = names.clone();
+    /// Empty, with these classes as rows and as columns, plus the unmatched column.
+    pub fn new<'a>(classes: impl IntoIterator<Item = &'a str>) -> Self {
+        let rows: Vec<String> = classes.into_iter().map(str::to_owned).collect();
+        let mut columns = rows.clone();
         columns.push("unmatched".to_owned());
         Confusion {
-            counts: vec![vec![0; columns.len()]; names.len()],
-            rows: names,
+            counts: vec![vec![0; columns.len()]; rows.len()],
+            rows,
             columns,
         }
     }
 
+    /// The four skills by both sides, plus the unmatched column.
+    pub fn skills() -> Self {
+        Confusion::new(Skill::ALL.iter().map(|s| s.code()))
+    }
+
+    /// Counts one truth item of class `row`, found as class `column` (`None`: not found, the
+    /// unmatched column).
+    pub fn count(&mut self, row: usize, column: Option<usize>) {
+        let column = column.unwrap_or(self.rows.len());
+        self.counts[row][column] += 1;
+    }
+
     /// Counts one truth item of skill `truth`, labelled `labelled` (`None`: not found).
     pub fn push(&mut self, truth: Skill, labelled: Option<Skill>) {
-        let row = skill_index(truth);
-        let column = labelled.map_or(Skill::ALL.len(), skill_index);
-        self.counts[row][column] += 1;
+        self.count(skill_index(truth), labelled.map(skill_index));
     }
 
     /// Everything counted.

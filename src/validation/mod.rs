@@ -14,9 +14,10 @@ pub mod table1;
 use serde::Serialize;
 
 use crate::events::{Kick, KickOutcome, KickTarget};
+use crate::labels::predicates::threat_and_aligned;
 use crate::labels::{LabelConfig, PossessionLabel};
 use crate::sim::game::teams::Intent;
-use crate::sim::game::truth::{FrameTruth, GameTruth, TargetRef, predicates};
+use crate::sim::game::truth::{FrameTruth, GameTruth, TargetRef};
 use crate::world::{Frame, RobotKey, Team};
 use matching::{Confusion, KICK_MATCH_S, POSSESSION_MATCH_S, Timed, match_items, ratio};
 
@@ -85,9 +86,9 @@ impl<'a> FrameComparer<'a> {
                 nalgebra::Vector2::new(sign * frame.geometry.field_length_m / 2.0, 0.0)
             }
         };
-        Some(predicates(
+        Some(threat_and_aligned(
             frame,
-            entry.robot,
+            entry.robot.team,
             me.pos,
             ball.pos,
             p_t,
@@ -189,17 +190,6 @@ pub(crate) fn intent_target(intent: Option<Intent>) -> KickTarget {
     }
 }
 
-fn target_confusion() -> Confusion {
-    let rows: Vec<String> = ["pass", "shot", "clear"].map(String::from).to_vec();
-    let mut columns = rows.clone();
-    columns.push("unmatched".to_owned());
-    Confusion {
-        counts: vec![vec![0; columns.len()]; rows.len()],
-        rows,
-        columns,
-    }
-}
-
 /// Every kick outcome, in the confusion matrix's order.
 const OUTCOMES: [KickOutcome; 10] = [
     KickOutcome::Completed,
@@ -221,23 +211,11 @@ fn outcome_index(outcome: KickOutcome) -> usize {
         .expect("every outcome is listed")
 }
 
-fn outcome_confusion() -> Confusion {
-    let rows: Vec<String> = OUTCOMES.iter().map(|o| o.name().to_owned()).collect();
-    let mut columns = rows.clone();
-    columns.push("unmatched".to_owned());
-    Confusion {
-        counts: vec![vec![0; columns.len()]; rows.len()],
-        rows,
-        columns,
-    }
-}
-
 fn target_index(target: KickTarget) -> usize {
-    match target {
-        KickTarget::Pass => 0,
-        KickTarget::Shot => 1,
-        KickTarget::Clear => 2,
-    }
+    KickTarget::ALL
+        .iter()
+        .position(|t| *t == target)
+        .expect("every target is listed")
 }
 
 fn label_robot(label: &PossessionLabel) -> Option<RobotKey> {
@@ -289,24 +267,23 @@ pub fn compare(
         .collect();
     let kick_match = match_items(&true_kicks, &found_kicks, KICK_MATCH_S);
     let kicks_matched = kick_match.iter().flatten().count() as u64;
-    let mut kick_target_confusion = target_confusion();
-    let (mut passes, mut pass_right) = (0u64, 0u64);
-    let mut pass_outcome_confusion = outcome_confusion();
+    let mut kick_target_confusion = Confusion::new(KickTarget::ALL.map(KickTarget::name));
+    let mut pass_outcome_confusion = Confusion::new(OUTCOMES.map(KickOutcome::name));
     for (kick, found) in truth.kicks.iter().zip(&kick_match) {
         let found = found.map(|j| &labelled.kicks[j]);
-        let row = target_index(intent_target(kick.intent));
-        let column = found.map_or(3, |k| target_index(k.target));
-        kick_target_confusion.counts[row][column] += 1;
+        kick_target_confusion.count(
+            target_index(intent_target(kick.intent)),
+            found.map(|k| target_index(k.target)),
+        );
         if let (Some(Intent::Pass { .. }), Some(outcome)) = (kick.intent, kick.outcome)
             && outcome != KickOutcome::Gap
         {
-            passes += 1;
-            pass_right += u64::from(found.is_some_and(|k| k.outcome == outcome));
-            let column = found.map_or(OUTCOMES.len(), |k| outcome_index(k.outcome));
-            pass_outcome_confusion.counts[outcome_index(outcome)][column] += 1;
+            pass_outcome_confusion.count(
+                outcome_index(outcome),
+                found.map(|k| outcome_index(k.outcome)),
+            );
         }
     }
-    let target_right: u64 = (0..3).map(|i| kick_target_confusion.counts[i][i]).sum();
     // Possessions.
     let true_possessions: Vec<Timed> = truth
         .possessions
@@ -317,32 +294,25 @@ pub fn compare(
             t2_s: Some(p.possession.t_end_s),
         })
         .collect();
-    let label_items: Vec<Option<Timed>> = labelled
+    // Labels without a colour cannot match; they still count as labelled.
+    let (label_index, found_possessions): (Vec<usize>, Vec<Timed>) = labelled
         .labels
         .iter()
-        .map(|l| {
-            Some(Timed {
+        .enumerate()
+        .filter_map(|(j, l)| {
+            let timed = Timed {
                 robot: label_robot(l)?,
                 t_s: l.t_start_s + offset,
                 t2_s: Some(l.t_end_s + offset),
-            })
+            };
+            Some((j, timed))
         })
-        .collect();
-    // Labels without a colour cannot match; they still count as labelled.
-    let found_possessions: Vec<Timed> = label_items
-        .iter()
-        .map(|t| {
-            t.unwrap_or(Timed {
-                robot: RobotKey {
-                    team: Team::Yellow,
-                    id: u32::MAX,
-                },
-                t_s: f64::NAN,
-                t2_s: None,
-            })
-        })
-        .collect();
-    let possession_match = match_items(&true_possessions, &found_possessions, POSSESSION_MATCH_S);
+        .unzip();
+    let possession_match: Vec<Option<usize>> =
+        match_items(&true_possessions, &found_possessions, POSSESSION_MATCH_S)
+            .into_iter()
+            .map(|m| m.map(|k| label_index[k]))
+            .collect();
     let possessions_matched = possession_match.iter().flatten().count() as u64;
     let mut maneuver_confusion = Confusion::skills();
     let mut maneuver_confusion_kicked = Confusion::skills();
@@ -386,11 +356,11 @@ pub fn compare(
         kicks_matched,
         kick_precision: ratio(kicks_matched, labelled.kicks.len() as u64),
         kick_recall: ratio(kicks_matched, truth.kicks.len() as u64),
-        kick_target_accuracy: ratio(target_right, truth.kicks.len() as u64),
+        kick_target_accuracy: kick_target_confusion.accuracy(),
         kick_target_confusion,
-        passes_true: passes,
+        passes_true: pass_outcome_confusion.total(),
+        pass_outcome_accuracy: pass_outcome_confusion.accuracy(),
         pass_outcome_confusion,
-        pass_outcome_accuracy: ratio(pass_right, passes),
         table1_cells: cells,
         table1_cells_within: within,
         table1,

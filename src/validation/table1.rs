@@ -5,7 +5,6 @@
 
 use serde::Serialize;
 
-use crate::events::KickTarget;
 use crate::labels::{PossessionLabel, Side, Skill};
 use crate::sim::game::truth::{GameTruth, TruePossession, attack_sign_of_team};
 use crate::sim::game::{BLUE_NAME, YELLOW_NAME};
@@ -30,14 +29,6 @@ pub struct Cell {
     pub truth: u64,
     pub labelled: u64,
     pub within: bool,
-}
-
-fn kick_target_name(target: KickTarget) -> &'static str {
-    match target {
-        KickTarget::Pass => "pass",
-        KickTarget::Shot => "shot",
-        KickTarget::Clear => "clear",
-    }
 }
 
 /// A true possession as the row the labeller would have written, had it been right.
@@ -72,7 +63,7 @@ fn as_label(truth: &GameTruth, p: &TruePossession) -> Option<PossessionLabel> {
         pass_outcome: kick
             .and_then(|k| k.outcome)
             .map_or_else(String::new, |o| o.name().to_owned()),
-        kick_target: target.map_or_else(String::new, |t| kick_target_name(t).to_owned()),
+        kick_target: target.map_or_else(String::new, |t| t.name().to_owned()),
         receiver_team: String::new(),
         receiver_id: None,
         x_start_m: start.x,

@@ -12,6 +12,7 @@
 
 use nalgebra::Vector2;
 
+use crate::events::field::is_out;
 use crate::proto::referee::{Command, Stage};
 use crate::world::{Geometry, RefereeState, RobotKey, Team};
 
@@ -110,14 +111,6 @@ pub fn placement_point(out: Vector2<f64>, geometry: &Geometry) -> Vector2<f64> {
     } else {
         Vector2::new(out.x.clamp(-hx, hx), out.y.clamp(-hy, hy))
     }
-}
-
-/// Whether the ball at `ball` has left the field: its centre more than a ball radius beyond a
-/// field line (it has wholly crossed it; the events' definition, `docs/labels.md`).
-pub fn is_out(ball: Vector2<f64>, geometry: &Geometry) -> bool {
-    let r = geometry.ball_radius_m;
-    ball.x.abs() > geometry.field_length_m / 2.0 + r
-        || ball.y.abs() > geometry.field_width_m / 2.0 + r
 }
 
 /// The team that scored if the ball at `ball` is in a goal (wholly over the goal line between

@@ -21,10 +21,11 @@
 
 use nalgebra::Vector2;
 
-use super::referee::{is_out, scorer};
+use super::referee::scorer;
 use super::teams::{Behaviour, GameDecision, Intent};
+use crate::events::field::is_out;
 use crate::events::{Event, EventConfig, EventDetector, KickOutcome, Possession, PossessionStart};
-use crate::labels::predicates::{aligned, possession_threat};
+use crate::labels::predicates::threat_and_aligned;
 use crate::labels::{LabelConfig, Skill};
 use crate::sim::physics::SimKick;
 use crate::world::{Frame, RobotKey, Team};
@@ -217,7 +218,8 @@ impl TruthRecorder {
                     Vector2::new(sign * truth.geometry.field_length_m / 2.0, 0.0),
                 ),
             };
-            let (threat, aligned) = predicates(truth, d.robot, me.pos, ball.pos, p_t, &self.labels);
+            let (threat, aligned) =
+                threat_and_aligned(truth, d.robot.team, me.pos, ball.pos, p_t, &self.labels);
             self.truth.frames.push(FrameTruth {
                 t_s: truth.t_s,
                 robot: d.robot,
@@ -511,27 +513,6 @@ fn executed_skill(decisions: &[&GameDecision]) -> Option<Skill> {
 /// The sign of x toward the goal `team` attacks in `frame`.
 pub fn attack_sign_of(frame: &Frame, team: Team) -> f64 {
     super::teams::attack_sign(team, frame.referee.positive_half.unwrap_or(Team::Blue))
-}
-
-/// P (eq. 2) and A (eq. 1) of `robot` at `pos` with the ball at `ball` and p_t, on `frame`'s
-/// opponents, with the labeller's thresholds: what the validation computes on both the true
-/// and the perceived frames.
-pub fn predicates(
-    frame: &Frame,
-    robot: RobotKey,
-    pos: Vector2<f64>,
-    ball: Vector2<f64>,
-    p_t: Vector2<f64>,
-    config: &LabelConfig,
-) -> (bool, bool) {
-    let d_rho = (pos - ball).norm();
-    let d_t = frame
-        .team(robot.team.opponent())
-        .map(|r| (r.pos - ball).norm())
-        .fold(f64::INFINITY, f64::min);
-    let threat = possession_threat(d_rho, d_t, config.m_enter, config.m_exit_m);
-    let aligned = aligned(pos, ball, p_t, config.epsilon_a, config.epsilon_d_m);
-    (threat, aligned)
 }
 
 #[cfg(test)]
