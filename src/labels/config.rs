@@ -81,6 +81,10 @@ pub struct LabelConfig {
     pub carry_min_m: f64,
     /// D-R: the robot turned with the ball by at least this (rad). Default 0.35 (20°).
     pub turn_min_rad: f64,
+    /// A dribble goes on through a loss of the ball shorter than this (s). Default 0.1
+    /// (TIGERs' ball-handling skills fail after 0.1 s without contact, the executor's
+    /// `loss_debounce_s`).
+    pub dribble_break_max_s: f64,
     /// Possession threat per opponent team: `[labels.threat."TEAM"]` with `m_enter` and
     /// `m_exit_m` replaces the two values above when that team is the opponent (its name as
     /// the referee gives it, or its colour). Default: none, every opponent gets the values
@@ -134,6 +138,7 @@ impl Default for LabelConfig {
             kick_max_hold_s: 0.3,
             carry_min_m: 0.3,
             turn_min_rad: 0.35,
+            dribble_break_max_s: 0.1,
             threat: BTreeMap::new(),
         }
     }

@@ -329,7 +329,24 @@ pub fn compare(
             sda_confusion.push(choice.skill, label.map(|l| l.sda_skill_at_start));
         }
     }
-    let table1 = table1::compare(truth, &labelled.labels);
+    // A label of a possession whose robot ran no skill (a presser's) has no truth to count
+    // against: it leaves the labelled table as the possession leaves the truth's. Labels of
+    // possessions that did not happen stay, as the errors they are.
+    let unknown: Vec<usize> = truth
+        .possessions
+        .iter()
+        .zip(&possession_match)
+        .filter(|(p, _)| p.skill.is_none())
+        .filter_map(|(_, found)| *found)
+        .collect();
+    let comparable: Vec<PossessionLabel> = labelled
+        .labels
+        .iter()
+        .enumerate()
+        .filter(|(j, _)| !unknown.contains(j))
+        .map(|(_, l)| l.clone())
+        .collect();
+    let table1 = table1::compare(truth, &comparable);
     let within = table1.iter().filter(|c| c.within).count() as u64;
     let cells = table1.len() as u64;
     let mut report = ValidationReport {
@@ -533,6 +550,47 @@ mod tests {
                 .iter()
                 .any(|t| t.metric == "p_frame_agreement" && !t.met)
         );
+    }
+
+    #[test]
+    fn a_possession_without_an_executed_skill_leaves_both_tables() {
+        // Truth: a D-R, then a presser's possession (no executed skill).
+        let mut pressed = true_possession(3.0, 4.0, Skill::DribblingMove);
+        (pressed.skill, pressed.choice) = (None, None);
+        let truth = GameTruth {
+            possessions: vec![true_possession(0.0, 1.0, Skill::DribblingRotate), pressed],
+            ..GameTruth::default()
+        };
+        let labelled = Labelled {
+            kicks: Vec::new(),
+            labels: vec![
+                label(0.0, 1.0, Skill::DribblingRotate),
+                // The presser's possession, found and labelled D-M: not counted.
+                label(3.0, 4.0, Skill::DribblingMove),
+                // A possession that did not happen, labelled A-D: counted, as an error.
+                label(6.0, 7.0, Skill::AlignNonDribbling),
+            ],
+            offset_s: 0.0,
+        };
+        let frames = FrameComparer::new(&[], 0.0, LabelConfig::default());
+        let run = RunInfo {
+            seed: 1,
+            minutes: 1.0,
+            version: "test".into(),
+        };
+        let r = compare(&run, &truth, &labelled, &frames);
+        let uses = |skill: &str| {
+            r.table1
+                .iter()
+                .find(|c| c.team == "sim-blue" && c.skill == skill && c.column == "uses")
+                .map(|c| (c.truth, c.labelled))
+        };
+        assert_eq!(uses("overall"), Some((1, 2)));
+        assert_eq!(uses("D-R"), Some((1, 1)));
+        assert_eq!(uses("D-M"), Some((0, 0)));
+        assert_eq!(uses("A-D"), Some((0, 1)));
+        // The maneuver figure leaves it out too: one possession compared, right.
+        assert_eq!(r.maneuver_accuracy, Some(1.0));
     }
 
     #[test]

@@ -60,12 +60,13 @@ pub struct TrueChoice {
 #[derive(Clone, Debug, PartialEq)]
 pub struct TruePossession {
     pub possession: Possession,
-    /// The maneuver the executor executed, from the approach on: the approach skill that ran
-    /// longest (A-D, D-R or D-M; the SDA hands over to K once aligned, so a K at the end of
-    /// an approach is the approach's kick, as the paper counts it), K only when nothing else
-    /// ran; the paper's opponents' behaviours count as the skill whose motion they share (*Clear
-    /// ball* circles the ball and kicks on contact: A-D; *Drive to ball* takes the ball on the
-    /// dribbler and drives it: D-M). `None` when no decision was recorded for the robot.
+    /// The maneuver the executor executed, from the approach on: the approach skill (A-D, D-R
+    /// or D-M) that ran last for at least the labeller's shortest maneuver (`standoff_min_s`,
+    /// 0.1 s) — the one that delivered the kick or lost the ball; the SDA hands over to K once
+    /// aligned, so a K at the end of an approach is the approach's kick, as the paper counts
+    /// it. K only when nothing else ran. `None` when the robot ran none of the executor's
+    /// skills: the paper's opponents' *Clear ball* and *Drive to ball* are behaviours, not
+    /// skills, and such a possession has no executed skill to check a label against.
     pub skill: Option<Skill>,
     /// The SDA's choice and inputs at the start (`None` when the robot was not on the SDA).
     pub choice: Option<TrueChoice>,
@@ -441,7 +442,7 @@ impl TruthRecorder {
                 && possession.end == crate::events::PossessionEnd::Kick
                 && (k.t_s - possession.t_end_s).abs() <= KICK_MATCH_S
         });
-        let skill = executed_skill(&during);
+        let skill = executed_skill(&during, self.labels.standoff_min_s);
         TruePossession {
             possession,
             skill,
@@ -479,34 +480,55 @@ const STINT_GAP_S: f64 = 0.035;
 /// time is fitted back to when the ball left the robot, within the 0.1 s refractory period.
 const KICK_MATCH_S: f64 = 0.1;
 
-/// The skill a decision stands for (see [`TruePossession::skill`]).
-fn behaviour_skill(d: &GameDecision) -> Option<Skill> {
-    match d.behaviour {
-        Behaviour::Sda => d.skill,
-        Behaviour::ClearBall => Some(Skill::AlignNonDribbling),
-        Behaviour::DriveToBall => Some(Skill::DribblingMove),
-        _ => None,
-    }
+/// What the robot ran at one tick, as far as the executed maneuver goes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Ran {
+    Skill(Skill),
+    /// The paper's opponents' *Clear ball* or *Drive to ball*.
+    Behaviour,
 }
 
-/// The approach skill with the most ticks (ties: the later one in [`Skill::ALL`]); K when
-/// only K ran.
-fn executed_skill(decisions: &[&GameDecision]) -> Option<Skill> {
-    let mut counts = [0usize; 4];
+/// The approach skill that ran last for at least `min_s` (a shorter stint moves the robot too
+/// little for any maneuver to show): the one that delivered the kick or lost the ball, as the
+/// paper credits a pass to the skill that made it (§4.1). K when only K (or only short
+/// stints) ran; `None` when nothing ran, or when the last such stint was a presser's
+/// behaviour, not a skill.
+fn executed_skill(decisions: &[&GameDecision], min_s: f64) -> Option<Skill> {
+    let mut last: Option<Ran> = None;
+    let mut any = false;
+    // The stint running: what ran, its first and last tick.
+    let mut stint: Option<(Ran, f64, f64)> = None;
+    let end_stint = |stint: Option<(Ran, f64, f64)>, last: &mut Option<Ran>| {
+        if let Some((ran, from, to)) = stint
+            && ran != Ran::Skill(Skill::Kick)
+            && to - from >= min_s
+        {
+            *last = Some(ran);
+        }
+    };
     for d in decisions {
-        if let Some(skill) = behaviour_skill(d) {
-            counts[Skill::ALL
-                .iter()
-                .position(|s| *s == skill)
-                .expect("one of ALL")] += 1;
+        let ran = match d.behaviour {
+            Behaviour::Sda => match d.skill {
+                Some(skill) => Ran::Skill(skill),
+                None => continue,
+            },
+            Behaviour::ClearBall | Behaviour::DriveToBall => Ran::Behaviour,
+            _ => continue,
+        };
+        any |= matches!(ran, Ran::Skill(_));
+        match &mut stint {
+            Some((running, _, to)) if *running == ran => *to = d.t_s,
+            _ => {
+                end_stint(stint, &mut last);
+                stint = Some((ran, d.t_s, d.t_s));
+            }
         }
     }
-    let approach = (1..Skill::ALL.len())
-        .max_by_key(|&i| (counts[i], i))
-        .filter(|&i| counts[i] > 0);
-    match approach {
-        Some(i) => Some(Skill::ALL[i]),
-        None => (counts[0] > 0).then_some(Skill::Kick),
+    end_stint(stint, &mut last);
+    match last {
+        Some(Ran::Skill(skill)) => Some(skill),
+        Some(Ran::Behaviour) => None,
+        None => any.then_some(Skill::Kick),
     }
 }
 
@@ -666,5 +688,59 @@ mod tests {
         let k = &r.finish().kicks[0];
         assert_eq!(k.outcome, Some(KickOutcome::Deflected));
         assert_eq!(k.receiver, Some(Y1));
+    }
+
+    /// `n` ticks at 60 Hz from `t0` of `behaviour` running `skill`.
+    fn ticks(t0: f64, n: usize, behaviour: Behaviour, skill: Option<Skill>) -> Vec<GameDecision> {
+        (0..n)
+            .map(|i| GameDecision {
+                behaviour,
+                skill,
+                ..pass_decision(t0 + i as f64 / 60.0)
+            })
+            .collect()
+    }
+
+    fn executed(parts: &[Vec<GameDecision>]) -> Option<Skill> {
+        let all: Vec<&GameDecision> = parts.iter().flatten().collect();
+        executed_skill(&all, LabelConfig::default().standoff_min_s)
+    }
+
+    #[test]
+    fn the_executed_skill_is_the_last_approach_that_ran_long_enough() {
+        let sda = Behaviour::Sda;
+        let a_d = ticks(0.0, 60, sda, Some(Skill::AlignNonDribbling));
+        let d_r = ticks(1.0, 30, sda, Some(Skill::DribblingRotate));
+        let kick = ticks(1.5, 6, sda, Some(Skill::Kick));
+        // A-D for 1 s, D-R for 0.5 s, then the kick: D-R delivered it.
+        assert_eq!(
+            executed(&[a_d.clone(), d_r.clone(), kick.clone()]),
+            Some(Skill::DribblingRotate)
+        );
+        // Three ticks (33 ms) of D-M after the D-R move the robot too little to count.
+        let blip = ticks(1.5, 3, sda, Some(Skill::DribblingMove));
+        assert_eq!(
+            executed(&[a_d.clone(), d_r.clone(), blip]),
+            Some(Skill::DribblingRotate)
+        );
+        // K alone is K; nothing but get-open ticks is nothing.
+        assert_eq!(executed(std::slice::from_ref(&kick)), Some(Skill::Kick));
+        assert_eq!(executed(&[ticks(0.0, 30, Behaviour::GetOpen, None)]), None);
+    }
+
+    #[test]
+    fn a_possession_ended_by_a_pressers_behaviour_has_no_executed_skill() {
+        // D-R for 0.5 s, then the team lost the ball role and the robot pressed (Drive to
+        // ball) for 0.5 s: no skill of the executor ended the possession.
+        let d_r = ticks(0.0, 30, Behaviour::Sda, Some(Skill::DribblingRotate));
+        let press = ticks(0.5, 30, Behaviour::DriveToBall, None);
+        assert_eq!(executed(&[d_r.clone(), press.clone()]), None);
+        // Pressing first, then the SDA's D-R: D-R.
+        let d_r_later = ticks(0.5, 30, Behaviour::Sda, Some(Skill::DribblingRotate));
+        let press_first = ticks(0.0, 30, Behaviour::ClearBall, None);
+        assert_eq!(
+            executed(&[press_first, d_r_later]),
+            Some(Skill::DribblingRotate)
+        );
     }
 }
