@@ -13,7 +13,7 @@ use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use super::simulate_external::{self, External};
-use super::simulate_game::write_log;
+use super::simulate_game::{self, write_log};
 use super::{Context, Outcome};
 use crate::executor::ExecutorParams;
 use crate::input::WriteOptions;
@@ -26,6 +26,7 @@ use crate::sim::scenario::{self, Approach, Experiment, Opponent};
 use crate::sim::{
     PerfectPerception, Row, SimParams, episode_specs, run_all, run_episode, summarise,
 };
+use crate::world::Team;
 
 #[derive(Debug, Args)]
 pub(super) struct SimulateArgs {
@@ -41,6 +42,19 @@ pub(super) struct SimulateArgs {
     /// GAME: playing time in minutes (two halves). Simulating one minute takes a few seconds.
     #[arg(long, default_value_t = 1.0, value_name = "N")]
     minutes: f64,
+    /// GAME: make a team's robots faster or slower, as `yellow=S` or `blue=S` (repeatable):
+    /// its executor's planned top speed and acceleration without the ball (by default 3 m/s
+    /// and 3 m/s²) and the simulated drive's caps (3.7 m/s, speed-up 4.7 and braking
+    /// 5.9 m/s²) all times S, within 0.667–1.333 so the plan stays within the 2–4 m/s SSL
+    /// robots reach. Dribbling, turning and kicking are unchanged.
+    #[arg(long, value_name = "TEAM=S", value_parser = simulate_game::parse_speed_scale)]
+    speed_scale: Vec<(Team, f64)>,
+    /// GAME: a team's name in the referee messages, as `yellow=NAME` or `blue=NAME`
+    /// (repeatable; default sim-yellow and sim-blue). `label` writes it as the opponent of
+    /// the other team's possessions, so `fit-threat` over several games fits one threat per
+    /// name: name a faster team by its speed to pool its games across colours.
+    #[arg(long, value_name = "TEAM=NAME", value_parser = simulate_game::parse_team_name)]
+    team_name: Vec<(Team, String)>,
     /// Seed of the run: every episode's start jitter, actuation, kick and vision noise derive
     /// from it, so the same seed gives the same results on any number of threads.
     #[arg(long, default_value_t = 1, value_name = "N")]
@@ -240,10 +254,11 @@ pub(super) fn run(context: &Context, args: &SimulateArgs) -> anyhow::Result<Outc
         Which::Table4 => vec![Experiment::Table4],
         Which::All => vec![Experiment::Exp1, Experiment::Exp2, Experiment::Table4],
         Which::Game => {
-            return super::simulate_game::run(
+            return simulate_game::run(
                 context,
                 args.minutes,
                 args.seed,
+                simulate_game::lineup(&args.speed_scale, &args.team_name),
                 args.record.as_deref(),
             );
         }

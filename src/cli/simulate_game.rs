@@ -18,9 +18,11 @@ use crate::input::mcap_writer::{McapWriteOptions, McapWriter};
 use crate::input::{LogWriter, WriteOptions};
 use crate::sim::SimPacket;
 use crate::sim::episode::VisionPerception;
+use crate::sim::game::lineup::{Lineup, check_speed_scale};
 use crate::sim::game::teams::GameDecision;
 use crate::sim::game::{Game, GameConfig, GameSpec, run_game};
 use crate::sim::vision::receive_ns_at;
+use crate::world::Team;
 
 /// The MCAP topic of the game's decisions: one JSON message per ball-playing robot per tick.
 pub(super) const DECISIONS_TOPIC: &str = "/ssl_skills/decisions";
@@ -43,9 +45,57 @@ const DECISION_SCHEMA: &str = r##"{
   }
 }"##;
 
+/// `TEAM=VALUE` of `--speed-scale` and `--team-name`: the team, and the text after `=`.
+fn team_value(arg: &str) -> Result<(Team, &str), String> {
+    let (team, value) = arg
+        .split_once('=')
+        .ok_or_else(|| format!("expected TEAM=VALUE (yellow=… or blue=…), not `{arg}`"))?;
+    let team = match team.trim().to_ascii_lowercase().as_str() {
+        "yellow" => Team::Yellow,
+        "blue" => Team::Blue,
+        other => return Err(format!("the team is yellow or blue, not `{other}`")),
+    };
+    Ok((team, value.trim()))
+}
+
+/// Parses `--speed-scale TEAM=S`.
+pub(super) fn parse_speed_scale(arg: &str) -> Result<(Team, f64), String> {
+    let (team, value) = team_value(arg)?;
+    let scale = value
+        .parse::<f64>()
+        .map_err(|e| format!("speed scale `{value}`: {e}"))?;
+    Ok((team, check_speed_scale(scale)?))
+}
+
+/// Parses `--team-name TEAM=NAME`.
+pub(super) fn parse_team_name(arg: &str) -> Result<(Team, String), String> {
+    let (team, name) = team_value(arg)?;
+    if name.is_empty() {
+        return Err("a team name must not be empty".to_owned());
+    }
+    Ok((team, name.to_owned()))
+}
+
+/// The lineup of `simulate game`: the default names and speeds, changed per team.
+pub(super) fn lineup(speed_scales: &[(Team, f64)], names: &[(Team, String)]) -> Lineup {
+    let mut lineup = Lineup::default();
+    for &(team, scale) in speed_scales {
+        lineup.side_mut(team).speed_scale = scale;
+    }
+    for (team, name) in names {
+        lineup.side_mut(*team).name.clone_from(name);
+    }
+    lineup
+}
+
 /// Plays one game with the configured thresholds, the robots seeing the rendered vision
 /// through the world model (as `simulate` does).
-pub(super) fn play(context: &Context, minutes: f64, seed: u64) -> anyhow::Result<Game> {
+pub(super) fn play(
+    context: &Context,
+    minutes: f64,
+    seed: u64,
+    lineup: Lineup,
+) -> anyhow::Result<Game> {
     if !(minutes > 0.0 && minutes.is_finite()) {
         bail!("--minutes must be a positive number, not {minutes}");
     }
@@ -58,7 +108,11 @@ pub(super) fn play(context: &Context, minutes: f64, seed: u64) -> anyhow::Result
     let mut perception = VisionPerception::new(VisionPerception::online_config());
     Ok(run_game(
         &config,
-        &GameSpec { minutes, seed },
+        &GameSpec {
+            minutes,
+            seed,
+            lineup,
+        },
         &mut perception,
     ))
 }
@@ -156,17 +210,22 @@ pub(super) fn run(
     context: &Context,
     minutes: f64,
     seed: u64,
+    lineup: Lineup,
     record: Option<&Path>,
 ) -> anyhow::Result<Outcome> {
     let Some(path) = record else {
         bail!("`simulate game` needs --record FILE (.log, or .mcap for the decisions too)");
     };
-    let game = play(context, minutes, seed)?;
+    let names = format!(
+        "{} (×{}) : {} (×{})",
+        lineup.yellow.name, lineup.yellow.speed_scale, lineup.blue.name, lineup.blue.speed_scale
+    );
+    let game = play(context, minutes, seed, lineup)?;
     write_game(path, &game, context.config.sim.vision.processing_s)
         .with_context(|| format!("writing {}", path.display()))?;
     if !context.quiet {
         eprintln!(
-            "simulated a {minutes}-minute game (seed {seed}): {:.1} s, score yellow {} : {} blue, \
+            "simulated a {minutes}-minute game (seed {seed}, {names}): {:.1} s, score {} : {}, \
              {} kicks, {} possessions; wrote {}",
             game.duration_s,
             game.score.0,

@@ -16,6 +16,7 @@ use crate::events::Event;
 use crate::input::OpenOptions;
 use crate::output::validation_table::{ValidationFormat, write_report};
 use crate::pipeline::label_log_observed;
+use crate::sim::game::lineup::Lineup;
 use crate::sim::vision::EPOCH_NS;
 use crate::validation::{FrameComparer, Labelled, RunInfo, compare};
 
@@ -37,7 +38,7 @@ pub(super) struct ValidateArgs {
 }
 
 pub(super) fn run(context: &Context, args: &ValidateArgs) -> anyhow::Result<Outcome> {
-    let game = play(context, args.minutes, args.seed)?;
+    let game = play(context, args.minutes, args.seed, Lineup::default())?;
     let processing_s = context.config.sim.vision.processing_s;
     let temporary = args.record.is_none().then(|| {
         std::env::temp_dir().join(format!(

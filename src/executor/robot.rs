@@ -105,6 +105,17 @@ impl RobotSpec {
         self.center_to_dribbler_m + self.ball_radius_m
     }
 
+    /// The same robot with its linear limits without the ball (top speed and acceleration)
+    /// multiplied by `scale`: a faster or slower drive. The limits with the ball
+    /// ([`super::params::DribbleParams`]) are the ball's grip, not the drive's, and stay.
+    pub fn with_speed_scale(self, scale: f64) -> RobotSpec {
+        RobotSpec {
+            max_speed_mps: self.max_speed_mps * scale,
+            max_accel_mps2: self.max_accel_mps2 * scale,
+            ..self
+        }
+    }
+
     /// The robot's limits without the ball.
     pub fn limits(&self) -> Limits {
         Limits {

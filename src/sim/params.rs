@@ -105,6 +105,17 @@ impl RobotParams {
         0.5 * self.mass_kg * self.radius_m * self.radius_m
     }
 
+    /// The same robot with its drive's linear caps (top speed, speed-up and braking
+    /// acceleration) multiplied by `scale`: a faster or slower drive on the same body.
+    pub fn with_speed_scale(&self, scale: f64) -> RobotParams {
+        RobotParams {
+            max_speed_mps: self.max_speed_mps * scale,
+            accel_mps2: self.accel_mps2 * scale,
+            brake_mps2: self.brake_mps2 * scale,
+            ..self.clone()
+        }
+    }
+
     /// Local x of the ball's centre when it rests on the dribbler bar.
     pub fn ball_rest_x_m(&self, ball_radius_m: f64) -> f64 {
         self.center_to_dribbler_m + ball_radius_m

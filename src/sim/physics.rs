@@ -5,6 +5,8 @@
 //! (`motion`, `dribbler`, `kicker`), the engine resolves contacts, and the ball's ground
 //! friction (`ball`) is applied. Lock-step: time moves only in [`Simulator::step_frame`].
 
+use std::collections::BTreeMap;
+
 use nalgebra::Vector2;
 use rand::{RngExt, SeedableRng};
 use rand_distr::StandardNormal;
@@ -19,10 +21,10 @@ use super::ball::BallFriction;
 use super::dribbler::{self, Contact};
 use super::kicker::{self, Body, KickNoise};
 use super::motion::{self, SetPoint};
-use super::params::SimParams;
+use super::params::{RobotParams, SimParams};
 use super::scenario::Teleport;
 use crate::executor::{RobotCommand, RobotFeedback};
-use crate::world::{BallState, Frame, Geometry, RefereeState, RobotKey, RobotState};
+use crate::world::{BallState, Frame, Geometry, RefereeState, RobotKey, RobotState, Team};
 
 /// Points on the robot's round hull polygon. 24: the chord error of a 90 mm circle is then
 /// 0.8 mm, under the ball's vision noise.
@@ -69,6 +71,9 @@ struct Robot {
 /// The simulated field.
 pub struct Simulator {
     params: SimParams,
+    /// Each team's drive constants (set-point clamp, actuation noise, drive force):
+    /// `params.robot` unless [`Simulator::set_team_drive`] gave a team its own.
+    drives: BTreeMap<Team, RobotParams>,
     geometry: Geometry,
     world: PhysicsWorld,
     ball: RigidBodyHandle,
@@ -128,8 +133,13 @@ impl Simulator {
         let (ball, ball_collider) = world.insert(ball_body, ball_collider);
         add_walls(&mut world, &geometry, ball_params.wall_restitution);
         let ball_friction = BallFriction::launched(ball_params, 0.0);
+        let drives = [Team::Yellow, Team::Blue]
+            .into_iter()
+            .map(|team| (team, params.robot.clone()))
+            .collect();
         Simulator {
             params,
+            drives,
             geometry,
             world,
             ball,
@@ -146,6 +156,13 @@ impl Simulator {
 
     pub fn params(&self) -> &SimParams {
         &self.params
+    }
+
+    /// Gives `team`'s robots their own drive constants (free play with a faster team): the
+    /// speed clamp of the set-point, the actuation noise and the drive's acceleration limits
+    /// come from `robot`; the body, dribbler and kicker keep `params.robot`.
+    pub fn set_team_drive(&mut self, team: Team, robot: RobotParams) {
+        self.drives.insert(team, robot);
     }
 
     pub fn geometry(&self) -> &Geometry {
@@ -269,7 +286,8 @@ impl Simulator {
                 continue;
             };
             let theta = self.world.bodies[self.robots[i].body].rotation().angle();
-            let set_point = match motion::set_point(&self.params.robot, &command.motion, theta) {
+            let drive = &self.drives[&command.robot.team];
+            let set_point = match motion::set_point(drive, &command.motion, theta) {
                 Some(sp) => sp,
                 None => {
                     self.stats.unsupported_commands += 1;
@@ -277,7 +295,8 @@ impl Simulator {
                 }
             };
             let normals = [self.normal(), self.normal(), self.normal()];
-            self.robots[i].set_point = motion::with_noise(&self.params.robot, set_point, normals);
+            let drive = &self.drives[&command.robot.team];
+            self.robots[i].set_point = motion::with_noise(drive, set_point, normals);
             self.robots[i].command = *command;
         }
         for _ in 0..self.params.substeps.max(1) {
@@ -315,7 +334,7 @@ impl Simulator {
             let body = self.body(self.robots[i].body);
             before.push(body);
             let (mut force, mut torque) = motion::drive(
-                &robot_params,
+                &self.drives[&self.robots[i].key.team],
                 &self.robots[i].set_point,
                 body.vel,
                 body.omega_radps,

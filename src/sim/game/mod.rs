@@ -7,6 +7,7 @@
 //! executor's skills and SDA choices, P and A per frame). Deterministic: the whole game is a
 //! pure function of its [`GameSpec`].
 
+pub mod lineup;
 pub mod referee;
 pub mod teams;
 pub mod truth;
@@ -22,20 +23,24 @@ use crate::events::EventConfig;
 use crate::executor::ExecutorParams;
 use crate::labels::LabelConfig;
 use crate::world::{Division, Geometry, RobotKey, Team};
+use lineup::Lineup;
 use referee::{Call, RefereeFlow};
 use teams::{GameDecision, ROBOTS_PER_TEAM, RefereeView, Teams, kickoff_spot};
 use truth::{GameTruth, StepFacts, TruthRecorder};
 
-/// The teams' names in the referee messages (and so in Table 1).
+/// The teams' names in the referee messages (and so in Table 1) unless the [`Lineup`] names
+/// them.
 pub const YELLOW_NAME: &str = "sim-yellow";
 pub const BLUE_NAME: &str = "sim-blue";
 
 /// One game to play.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct GameSpec {
     /// Playing time (min), split into two halves.
     pub minutes: f64,
     pub seed: u64,
+    /// The teams' names and speeds.
+    pub lineup: Lineup,
 }
 
 /// Everything a game sent, decided and did.
@@ -91,10 +96,22 @@ pub fn run_game<V: Perception>(config: &GameConfig, spec: &GameSpec, perception:
     let mut sim = Simulator::new(config.sim.clone(), geometry, mix(spec.seed ^ 1));
     let first_kickoff = Team::Blue;
     let half_s = spec.minutes * 60.0 / 2.0;
-    let mut flow = RefereeFlow::new(half_s, first_kickoff, YELLOW_NAME, BLUE_NAME);
+    let lineup = &spec.lineup;
+    let mut flow = RefereeFlow::new(
+        half_s,
+        first_kickoff,
+        &lineup.yellow.name,
+        &lineup.blue.name,
+    );
+    for team in [Team::Yellow, Team::Blue] {
+        sim.set_team_drive(team, lineup.side(team).drive(&config.sim.robot));
+    }
     sim.apply(&kickoff_teleport(first_kickoff, Team::Blue, &geometry));
     let mut renderer = Renderer::new(&config.sim, mix(spec.seed ^ 3));
-    let mut teams = Teams::new(&config.executor, mix(spec.seed ^ 4));
+    let mut teams = Teams::new(
+        |team| lineup.side(team).executor(&config.executor),
+        mix(spec.seed ^ 4),
+    );
     let mut recorder = TruthRecorder::new(config.events.clone(), config.labels.clone());
     let mut game_packets = Vec::new();
     let mut all_decisions = Vec::new();
@@ -181,7 +198,12 @@ mod tests {
         };
         let mut perception = VisionPerception::new(VisionPerception::online_config());
         // 0.2 min: the opening stoppage, the kick-off and 7 s of play.
-        run_game(&config, &GameSpec { minutes: 0.2, seed }, &mut perception)
+        let spec = GameSpec {
+            minutes: 0.2,
+            seed,
+            lineup: Lineup::default(),
+        };
+        run_game(&config, &spec, &mut perception)
     }
 
     #[test]

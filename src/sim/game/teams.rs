@@ -167,7 +167,9 @@ pub fn kickoff_spot(
 /// Both teams' brains.
 #[derive(Debug)]
 pub struct Teams {
-    params: ExecutorParams,
+    /// Each team's executor constants (they differ in the motion limits when one team is
+    /// faster, [`super::lineup`]).
+    params: BTreeMap<Team, ExecutorParams>,
     executors: BTreeMap<RobotKey, Executor>,
     aims: BTreeMap<RobotKey, Aim>,
     open_spots: BTreeMap<RobotKey, (Vector2<f64>, f64)>,
@@ -180,18 +182,23 @@ pub struct Teams {
 }
 
 impl Teams {
-    pub fn new(params: &ExecutorParams, seed: u64) -> Self {
+    /// The teams with `params(team)` as each team's executor constants.
+    pub fn new(params: impl Fn(Team) -> ExecutorParams, seed: u64) -> Self {
+        let params: BTreeMap<Team, ExecutorParams> = [Team::Yellow, Team::Blue]
+            .into_iter()
+            .map(|team| (team, params(team)))
+            .collect();
         let mut executors = BTreeMap::new();
-        for team in [Team::Yellow, Team::Blue] {
+        for (&team, team_params) in &params {
             for id in 0..ROBOTS_PER_TEAM {
                 let key = RobotKey { team, id };
-                let mut p = params.clone();
+                let mut p = team_params.clone();
                 p.planner.seed = mix(seed ^ (u64::from(id) + 1) ^ ((team as u64) << 8));
                 executors.insert(key, Executor::new(p));
             }
         }
         Teams {
-            params: params.clone(),
+            params,
             executors,
             aims: BTreeMap::new(),
             open_spots: BTreeMap::new(),
@@ -225,7 +232,12 @@ impl Teams {
             self.stop_jobs();
             for robot in &frame.robots {
                 let spot = self.restart_spot_of(frame, robot, referee);
-                commands.push(behaviour::go_to(frame, robot.key, spot, &self.params));
+                commands.push(behaviour::go_to(
+                    frame,
+                    robot.key,
+                    spot,
+                    &self.params[&robot.key.team],
+                ));
             }
             return;
         }
@@ -352,7 +364,7 @@ impl Teams {
     /// pass to any teammate that evaluates higher), so the executor aims where the labeller
     /// looks for its p_t.
     fn choose_aim(&self, frame: &Frame, key: RobotKey, s: f64) -> Aim {
-        match best_target(frame, key, s, &self.params.labels) {
+        match best_target(frame, key, s, &self.params[&key.team].labels) {
             PassTarget::Teammate(mate) => Aim::Pass(mate),
             PassTarget::Goal(_) => Aim::Shot,
         }
@@ -381,7 +393,7 @@ impl Teams {
             self.end_job(key);
             return (RobotCommand::stop(key), None);
         };
-        let params = &self.params;
+        let params = &self.params[&key.team];
         let executor = self.executors.get_mut(&key).expect("every robot has one");
         let (mut command, mut status) = executor.tick(frame, key, goal, now_s);
         let finished = match status.progress {
@@ -433,13 +445,13 @@ impl Teams {
         let own_half = ball_x * s < 0.0;
         let (command, behaviour, intent) = if own_half {
             (
-                behaviour::clear_ball(frame, key, &self.params),
+                behaviour::clear_ball(frame, key, &self.params[&key.team]),
                 Behaviour::ClearBall,
                 Some(Intent::Clear),
             )
         } else {
             (
-                behaviour::drive_to_ball(frame, key, &self.params),
+                behaviour::drive_to_ball(frame, key, &self.params[&key.team]),
                 Behaviour::DriveToBall,
                 None,
             )
@@ -469,7 +481,7 @@ impl Teams {
         } else {
             robot.pos
         };
-        behaviour::go_to(frame, robot.key, spot, &self.params)
+        behaviour::go_to(frame, robot.key, spot, &self.params[&robot.key.team])
     }
 
     fn keep(&self, frame: &Frame, key: RobotKey, s: f64) -> RobotCommand {
@@ -481,7 +493,7 @@ impl Teams {
             .unwrap_or(Vector2::new(s, 0.0));
         let mut spot = goal + toward * KEEPER_DISTANCE_M;
         spot.y = spot.y.clamp(-g.goal_width_m / 2.0, g.goal_width_m / 2.0);
-        behaviour::go_to(frame, key, spot, &self.params)
+        behaviour::go_to(frame, key, spot, &self.params[&key.team])
     }
 
     /// Get open in this receiver's area (its rank among the field teammates decides which);
@@ -494,7 +506,7 @@ impl Teams {
         s: f64,
         now_s: f64,
     ) -> RobotCommand {
-        if let Some(meet) = behaviour::receive(frame, key, &self.params) {
+        if let Some(meet) = behaviour::receive(frame, key, &self.params[&key.team]) {
             return meet;
         }
         let Some(passer) = passer else {
@@ -508,7 +520,7 @@ impl Teams {
                     .filter(|r| r.key.id != GOALKEEPER_ID && r.key != passer && r.key < key)
                     .count();
                 let area = open_area(frame, rank, s);
-                let spot = behaviour::open_spot(frame, key, passer, area, &self.params);
+                let spot = behaviour::open_spot(frame, key, passer, area, &self.params[&key.team]);
                 if let Some(spot) = spot {
                     self.open_spots.insert(key, (spot, now_s));
                 }
@@ -516,7 +528,7 @@ impl Teams {
             }
         };
         match spot {
-            Some(spot) => behaviour::go_to(frame, key, spot, &self.params),
+            Some(spot) => behaviour::go_to(frame, key, spot, &self.params[&key.team]),
             None => RobotCommand::stop(key),
         }
     }
@@ -563,13 +575,13 @@ impl Teams {
                     .try_normalize(1e-9)
                     .unwrap_or(Vector2::zeros());
                 let spot = receiver.pos + toward_ball * MARK_DISTANCE_M;
-                return behaviour::go_to(frame, key, spot, &self.params);
+                return behaviour::go_to(frame, key, spot, &self.params[&key.team]);
             }
             markers.remove(i);
         }
         // No receiver left to mark: cover the way from the ball to the goal.
         let spot = goal + (ball - goal) * 0.5;
-        behaviour::go_to(frame, key, spot, &self.params)
+        behaviour::go_to(frame, key, spot, &self.params[&key.team])
     }
 
     /// Where `robot` goes during a stoppage.
