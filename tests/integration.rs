@@ -47,6 +47,9 @@ mod it_dataset;
 #[path = "it_threat.rs"]
 mod it_threat;
 
+#[path = "it_threat_speed.rs"]
+mod it_threat_speed;
+
 #[path = "it_kick_speed.rs"]
 mod it_kick_speed;
 

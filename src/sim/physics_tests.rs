@@ -155,6 +155,47 @@ fn a_robot_accelerates_at_its_limit_and_keeps_its_top_speed() {
 }
 
 #[test]
+fn a_team_with_its_own_drive_is_faster_and_the_other_team_is_not() {
+    let mut sim = quiet_sim();
+    let faster = sim.params().robot.with_speed_scale(1.3);
+    sim.set_team_drive(Team::Blue, faster);
+    place(
+        &mut sim,
+        Vector2::new(3.0, 2.5),
+        Vector2::zeros(),
+        vec![
+            robot(BLUE0, -3.5, 1.0, 0.0),
+            robot(YELLOW0, -3.5, -1.0, 0.0),
+        ],
+    );
+    let go = [
+        command(BLUE0, global(6.0, 0.0, 0.0), 0.0, 0.0),
+        command(YELLOW0, global(6.0, 0.0, 0.0), 0.0, 0.0),
+    ];
+    let speeds = |sim: &Simulator| {
+        let f = truth(sim);
+        (
+            f.robot(BLUE0).unwrap().vel.x,
+            f.robot(YELLOW0).unwrap().vel.x,
+        )
+    };
+    for _ in 0..30 {
+        sim.step_frame(&go);
+    }
+    // 0.5 s at 1.3 · 4.7 = 6.11 m/s² and at 4.7 m/s².
+    let (blue, yellow) = speeds(&sim);
+    assert!((blue - 3.055).abs() < 0.03, "{blue}");
+    assert!((yellow - 2.35).abs() < 0.03, "{yellow}");
+    for _ in 0..60 {
+        sim.step_frame(&go);
+    }
+    // Top speeds 1.3 · 3.7 = 4.81 and 3.7 m/s.
+    let (blue, yellow) = speeds(&sim);
+    assert!((blue - 4.81).abs() < 0.01, "top speed {blue}");
+    assert!((yellow - 3.7).abs() < 0.01, "top speed {yellow}");
+}
+
+#[test]
 fn two_robots_driving_into_each_other_stall() {
     let mut sim = quiet_sim();
     place(

@@ -1,0 +1,183 @@
+//! `simulate game --speed-scale` and `--team-name` at the process boundary, and issue #18's
+//! check on free play: an opponent made faster in simulation gets a larger fitted threat
+//! distance from `fit-threat` (`docs/threat.md`, "Simulated free play with a faster
+//! opponent").
+
+use std::path::Path;
+
+use serde_json::Value;
+
+use crate::common::{code, run};
+
+/// The speed scale of the faster team: 1.3, the planned top speed 3 → 3.9 m/s, near the top
+/// of the 2–4 m/s SSL robots reach (`src/sim/game/lineup.rs`).
+const FAST: &str = "1.3";
+
+fn ok(output: &std::process::Output) -> String {
+    assert_eq!(
+        code(output),
+        0,
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    String::from_utf8(output.stdout.clone()).unwrap()
+}
+
+/// Plays one game of `minutes` with `extra` options into `path`.
+fn simulate(path: &Path, minutes: &str, seed: &str, extra: &[&str]) {
+    let mut args = vec![
+        "--quiet",
+        "simulate",
+        "game",
+        "--minutes",
+        minutes,
+        "--seed",
+        seed,
+        "--record",
+        path.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    ok(&run(&args));
+}
+
+#[test]
+fn a_faster_team_is_named_in_the_recording_and_scale_one_changes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let (plain, one, fast) = (
+        dir.path().join("plain.log"),
+        dir.path().join("one.log"),
+        dir.path().join("fast.log"),
+    );
+    simulate(&plain, "0.2", "3", &[]);
+    simulate(&one, "0.2", "3", &["--speed-scale", "blue=1"]);
+    // Scale 1 is the default game, byte for byte.
+    assert_eq!(std::fs::read(&plain).unwrap(), std::fs::read(&one).unwrap());
+    simulate(
+        &fast,
+        "0.2",
+        "3",
+        &[
+            "--speed-scale",
+            &format!("blue={FAST}"),
+            "--team-name",
+            "blue=sim-fast",
+        ],
+    );
+    assert_ne!(
+        std::fs::read(&plain).unwrap(),
+        std::fs::read(&fast).unwrap()
+    );
+    let info = ok(&run(&["--quiet", "info", fast.to_str().unwrap()]));
+    assert!(
+        info.contains("sim-yellow") && info.contains("sim-fast"),
+        "{info}"
+    );
+    // Faster than SSL robots get, or not a team: refused before playing.
+    for bad in ["blue=1.5", "blue=0.5", "green=1.1", "blue"] {
+        let out = run(&[
+            "--quiet",
+            "simulate",
+            "game",
+            "--speed-scale",
+            bad,
+            "--record",
+            dir.path().join("bad.log").to_str().unwrap(),
+        ]);
+        assert_eq!(code(&out), 2, "{bad}");
+    }
+    let out = run(&[
+        "--quiet",
+        "simulate",
+        "game",
+        "--team-name",
+        "blue=",
+        "--record",
+        dir.path().join("bad.log").to_str().unwrap(),
+    ]);
+    assert_eq!(code(&out), 2);
+}
+
+/// The fitted row of `opponent` in `fit-threat --format json` output.
+fn row<'a>(rows: &'a [Value], opponent: &str) -> &'a Value {
+    rows.iter()
+        .find(|r| r["opponent"] == opponent)
+        .unwrap_or_else(|| panic!("no row for {opponent}"))
+}
+
+/// The docs' experiment at a third of its size: seeds 1–2, each as an even game and with the
+/// faster team blue and then yellow (so colour is not confounded with speed), every team at
+/// scale 1 named `sim-base`. It fails if the faster team's fitted M_exit is not larger. On
+/// free play the fitted slope is flat (0.2–0.4 per metre), so what makes M_exit larger is the
+/// faster team's higher steal rate, most of it at contact, not a threat from farther away
+/// (`docs/threat.md`).
+#[test]
+#[ignore = "plays 6 games of 10 simulated minutes and fits them (several minutes in the dev \
+            profile); measured on seeds 1-6 in docs/threat.md"]
+fn a_faster_opponent_gets_a_larger_fitted_threat_distance() {
+    let dir = tempfile::tempdir().unwrap();
+    let fast_blue = format!("blue={FAST}");
+    let fast_yellow = format!("yellow={FAST}");
+    let mut logs = Vec::new();
+    for seed in ["1", "2"] {
+        let games: [(&str, Vec<&str>); 3] = [
+            (
+                "even",
+                vec![
+                    "--team-name",
+                    "yellow=sim-base",
+                    "--team-name",
+                    "blue=sim-base",
+                ],
+            ),
+            (
+                "bluefast",
+                vec![
+                    "--speed-scale",
+                    &fast_blue,
+                    "--team-name",
+                    "yellow=sim-base",
+                    "--team-name",
+                    "blue=sim-fast",
+                ],
+            ),
+            (
+                "yellowfast",
+                vec![
+                    "--speed-scale",
+                    &fast_yellow,
+                    "--team-name",
+                    "yellow=sim-fast",
+                    "--team-name",
+                    "blue=sim-base",
+                ],
+            ),
+        ];
+        for (name, extra) in games {
+            let log = dir.path().join(format!("{name}-{seed}.log"));
+            simulate(&log, "10", seed, &extra);
+            logs.push(log);
+        }
+    }
+    let table = dir.path().join("possessions.parquet");
+    let mut args = vec!["--quiet", "label", "-o", table.to_str().unwrap()];
+    args.extend(logs.iter().map(|l| l.to_str().unwrap()));
+    ok(&run(&args));
+    let out = ok(&run(&[
+        "--quiet",
+        "fit-threat",
+        table.to_str().unwrap(),
+        "--bootstrap",
+        "20",
+        "--format",
+        "json",
+    ]));
+    let rows: Vec<Value> = serde_json::from_str(&out).unwrap();
+    let (fast, base) = (row(&rows, "sim-fast"), row(&rows, "sim-base"));
+    let m_exit = |r: &Value| r["m_exit"].as_f64().unwrap();
+    assert!(
+        m_exit(fast) > m_exit(base),
+        "M_exit: sim-fast {} vs sim-base {}",
+        m_exit(fast),
+        m_exit(base)
+    );
+}
