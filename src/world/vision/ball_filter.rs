@@ -21,9 +21,14 @@
 //! The real ball still leaves the field tracked (it crosses the line in-gate). While the
 //! track is outside the field too (the game ball went out and waits for placement), a ball
 //! outside is taken only where the game ball could have got to since it was last measured
-//! (at [`BallFilterConfig::max_speed_mps`]): a ball cannot jump metres between two frames. A
-//! ball outside is otherwise taken only when no track is alive (the game ball was lost for
-//! [`BallFilterConfig::max_coast_s`]).
+//! (at [`BallFilterConfig::max_speed_mps`]): a ball cannot jump metres between two frames;
+//! and only while the track is in view (measured within
+//! [`BallFilterConfig::visible_within_s`]). A ball outside never starts a track, nor takes
+//! over a track that went unseen: once the game ball has vanished (picked up after a goal,
+//! hidden by the robot that places it) a ball first seen outside the field cannot be told
+//! from a spare ball, and the rules put the game ball back inside (kick-off mark, placement
+//! position) before play goes on, so there is no ball until one is seen inside the field or
+//! the track is measured again in its gate.
 
 use nalgebra::{Vector2, Vector3};
 use serde::{Deserialize, Serialize};
@@ -144,7 +149,8 @@ pub struct BallFilterStats {
     pub restarts: u64,
     /// Tracks dropped after coasting too long.
     pub lost: u64,
-    /// Confirmed candidates outside the field not taken while the game ball was inside.
+    /// Confirmed candidates outside the field not taken (they do not continue a track that
+    /// is outside too).
     pub rejected_outside: u64,
     /// Chip kicks found (flights above robot height).
     pub chips: u64,
@@ -558,8 +564,8 @@ impl BallFilter {
         if fit.vel.norm() > config.max_speed_mps {
             return;
         }
-        // The game-ball rule: an alive track inside the field is not replaced by a ball
-        // outside it (the candidate is kept while it lasts).
+        // The game-ball rule: a ball outside the field never replaces an alive track inside
+        // it and never starts a track (the candidate is kept while it lasts).
         let outside = |pos| self.field.is_some_and(|f| f.outside(pos));
         // Nor by a ball outside it that the game ball cannot have reached since it was last
         // measured, even at the fastest speed a ball can have (`max_speed_mps`): a spare ball
@@ -569,11 +575,16 @@ impl BallFilter {
                 config.max_speed_mps * (fit.t - track.last_seen).max(0.0) + CANDIDATE_TOLERANCE_M;
             (fit.pos - track.pos).norm() > reach_m
         };
-        if let Some(track) = &self.track
-            && m.t - track.last_seen <= config.max_coast_s
-            && outside(fit.pos)
-            && (!outside(track.pos) || unreachable(track))
-        {
+        // A ball outside is the game ball only as a jump of a track that is outside too and
+        // in view (measured within `visible_within_s`: the ball stopped at the wall, or was
+        // nudged): one first seen there after the game ball vanished (picked up after a
+        // goal, or no track at all) cannot be told from a spare ball.
+        let continues_game_ball = self.track.as_ref().is_some_and(|track| {
+            fit.t - track.last_seen <= config.visible_within_s
+                && outside(track.pos)
+                && !unreachable(track)
+        });
+        if outside(fit.pos) && !continues_game_ball {
             self.stats.rejected_outside += 1;
             return;
         }

@@ -212,16 +212,16 @@ fn a_ball_resting_outside_never_becomes_the_game_ball() {
 
 #[test]
 fn a_spare_ball_outside_is_not_taken_while_the_game_ball_is_out_elsewhere() {
-    // The game ball has left the field over the far touch line and rests there, hidden now
-    // and then for 0.2 s (a robot comes to place it); a spare ball rests beyond the other
-    // touch line, 11 m away, and is seen every frame.
+    // The game ball rolls out over the far touch line (0.44 m/s for 0.5 s) and rests there,
+    // hidden now and then for 0.2 s (a robot comes to place it); a spare ball rests beyond
+    // the other touch line, 11 m away, and is seen every frame.
     let mut filter = BallFilter::new(BallFilterConfig::default());
     filter.set_field(division_a());
     let mut noise = Noise(23);
-    let real = Vector2::new(-5.84, 4.62);
     let spare = Vector2::new(5.43, -4.73);
     for (i, t) in frames(300).enumerate() {
-        if i % 60 < 48 {
+        let real = Vector2::new(-5.84, 4.40 + 0.44 * t.min(0.5));
+        if i < 30 || i % 60 < 48 {
             filter.update(seen(t, real + noise.offset(0.002)));
         }
         filter.update(seen(t + 0.004, spare + noise.offset(0.002)));
@@ -235,8 +235,9 @@ fn a_spare_ball_outside_is_not_taken_while_the_game_ball_is_out_elsewhere() {
 
 #[test]
 fn the_filter_returns_to_the_real_ball_at_once() {
-    // No game ball for 1 s (picked up): the spare ball outside is all there is. Then the
-    // real ball is put down inside the field: the second detection takes it back.
+    // No game ball for 1 s (picked up after a goal): the spare ball outside is all there is,
+    // and it is not taken (no ball rather than the wrong one). Then the real ball is put down
+    // inside the field: its second detection starts the track.
     let mut filter = BallFilter::new(BallFilterConfig::default());
     filter.set_field(division_a());
     let spare = Vector2::new(-4.43, -4.62);
@@ -248,18 +249,17 @@ fn the_filter_returns_to_the_real_ball_at_once() {
             first_real.get_or_insert(t);
             filter.update(seen(t + 0.004, real));
         }
-        if i < 2 {
-            continue;
-        }
-        let state = filter.state_at(t + 0.004).unwrap();
+        let state = filter.state_at(t + 0.004);
         match first_real {
-            None => assert!((state.pos - spare).norm() < 0.01),
+            None => assert!(state.is_none(), "at {t}: {state:?}"),
             Some(t0) if t >= t0 + 0.02 => {
+                let state = state.unwrap();
                 assert!(state.pos.norm() < 0.01, "at {t}: {:?}", state.pos);
             }
             Some(_) => {}
         }
     }
+    assert!(filter.stats().rejected_outside > 0);
 }
 
 #[test]
