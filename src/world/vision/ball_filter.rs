@@ -34,7 +34,7 @@ use nalgebra::{Vector2, Vector3};
 use serde::{Deserialize, Serialize};
 
 use super::camera_bias::{CameraBiases, CameraView};
-use super::chip::{ChipTracker, FlightState, Projected};
+use super::chip::{ChipTracker, FlightState, Projected, flight_parallax_m};
 use super::kalman::AxisCov;
 use crate::world::frame::BallState;
 use crate::world::geometry::{BallModel, ChipModel};
@@ -164,7 +164,8 @@ struct Track {
     cov: AxisCov,
     /// Speed at the last kick or release (for the slide/roll switch).
     v0: f64,
-    /// Time of the first point of the last restart (about the kick).
+    /// Time of the first point of the last restart (about the kick); −∞ after a chip's
+    /// landing, which is no kick: its speed is then not refined as a kick speed.
     restart_t: f64,
     near_robot: bool,
     last_seen: f64,
@@ -491,6 +492,20 @@ impl BallFilter {
             }
         }
         self.stats.outliers += 1;
+        let sigma = self.config.measurement_sigma_m;
+        if self.track.is_some()
+            && m.projected().is_some_and(|p| {
+                (p.pos - near).norm() <= flight_parallax_m(&p.camera, near)
+                    && self.chip.outlier_point(p, sigma)
+            })
+        {
+            // It revealed a chip: the track follows the flight from now on.
+            if let Some(track) = &mut self.track {
+                track.last_seen = m.t;
+            }
+            self.candidates.clear();
+            return;
+        }
         self.add_to_candidates(m);
     }
 
@@ -508,9 +523,11 @@ impl BallFilter {
             vel,
             // The landing point is known to the flight fit's precision, the speed less well.
             cov: AxisCov::diagonal(4.0 * var, 0.01),
-            // Rolling at once (the bounces took the sliding out of it).
+            // Rolling at once (the bounces took the sliding out of it); refining v0 as after
+            // a kick would turn a detection a little faster than the hand-over speed into
+            // sliding at 3 m/s², and the track would fall behind the rolling ball.
             v0: vel.norm() / self.model.k_switch.max(f64::EPSILON),
-            restart_t: t,
+            restart_t: f64::NEG_INFINITY,
             near_robot: false,
             last_seen: track.last_seen,
         };

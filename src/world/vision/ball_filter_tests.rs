@@ -310,14 +310,19 @@ fn chip_truth(t: f64, t_kick: f64) -> (Vector2<f64>, f64) {
     tracker.set_hop_for_test(hop);
     match tracker.state_at(t, &ChipModel::default()) {
         Some(FlightState::Flying { pos, height_m, .. }) => (pos, height_m),
-        Some(FlightState::Rolling { t: t0, pos, vel }) => (pos + vel * (t - t0), 0.0),
+        Some(FlightState::Rolling { t: t0, pos, vel }) => {
+            // Then it rolls, decelerating at the rolling friction (the bounces took the
+            // sliding out of it).
+            let speed = vel.norm();
+            let tau = (t - t0).min(speed / BallModel::default().acc_roll_mps2);
+            let along = speed * tau - 0.5 * BallModel::default().acc_roll_mps2 * tau * tau;
+            (pos + vel / speed * along, 0.0)
+        }
         None => unreachable!(),
     }
 }
 
 #[test]
-#[ignore = "FAILS: the filter does not recognise the chip yet (no flight 0.15 s after the kick); \
-            see the issue #12 report"]
 fn a_chip_seen_by_two_cameras_is_flown_in_3d_without_extra_restarts() {
     let cameras = [
         Vector3::new(-1.575, -2.4, 6.0),

@@ -128,10 +128,47 @@ pub struct FlightFit {
     pub vz_sigma_mps: f64,
 }
 
+/// The ball's height (m, one σ) at the kick: it lies on the ground (its lowest point at 0,
+/// which is what the truth and the fit call the height). The flight from a kick (hop 0) is
+/// fitted with this constraint at the kick time: seen by one camera only, a ball high up and
+/// a ball on the ground farther from that camera project alike, and a free starting height
+/// had put single-camera kicks 3–6 m up.
+pub const KICK_HEIGHT_SIGMA_M: f64 = 0.01;
+/// The kick times tried for hop 0 (s, relative to the kick's first detection), in steps of
+/// [`KICK_TIME_STEP_S`]: the first detection of the kicked ball comes up to three camera
+/// frames after the kick (the flat filter takes the first ones near the kicker in its wide
+/// near-robot gate) or one frame before it (the candidate began with the last detection of
+/// the ball arriving at the kicker).
+pub const KICK_TIME_RANGE_S: (f64, f64) = (-0.05, 0.017);
+/// See [`KICK_TIME_RANGE_S`]: a quarter of a camera frame at 60 Hz (the ball rises ≤ 2 cm).
+pub const KICK_TIME_STEP_S: f64 = 1.0 / 240.0;
+
 /// The least-squares flight through `points` (see the module documentation), referred to
-/// the time of the first point. `sigma_m` is one detection's σ. `None` with too few points
-/// or a degenerate system.
+/// the time of the first point. Hop 0, from a kick, starts on the ground
+/// ([`KICK_HEIGHT_SIGMA_M`]) at the kick time among [`KICK_TIME_RANGE_S`] that fits best;
+/// later hops have a free starting height. `sigma_m` is one detection's σ. `None` with too
+/// few points or a degenerate system.
 pub fn fit_flight(points: &[Projected], index: u32, sigma_m: f64) -> Option<FlightFit> {
+    if index > 0 {
+        return solve_flight(points, index, sigma_m, None);
+    }
+    let (from, to) = KICK_TIME_RANGE_S;
+    let steps = ((to - from) / KICK_TIME_STEP_S).round() as i32;
+    (0..=steps)
+        .filter_map(|k| {
+            let kick = from + f64::from(k) * KICK_TIME_STEP_S;
+            solve_flight(points, index, sigma_m, Some(kick))
+        })
+        .min_by(|a, b| a.rms_m.total_cmp(&b.rms_m))
+}
+
+/// [`fit_flight`] for one kick time (relative to the first point), or a free start.
+fn solve_flight(
+    points: &[Projected],
+    index: u32,
+    sigma_m: f64,
+    kick: Option<f64>,
+) -> Option<FlightFit> {
     let first = points.first()?;
     let last = points.last()?;
     if points.len() < MIN_FIT_POINTS || last.t - first.t < MIN_FIT_SPAN_S {
@@ -155,6 +192,15 @@ pub fn fit_flight(points: &[Projected], index: u32, sigma_m: f64) -> Option<Flig
             normal += row * row.transpose();
             rhs += row * y;
         }
+    }
+    if let Some(s) = kick {
+        // z(s) = z0 + vz·s − g·s²/2 = 0, weighted as a measurement of σ KICK_HEIGHT_SIGMA_M.
+        let weight = (sigma_m / KICK_HEIGHT_SIGMA_M).powi(2);
+        let mut row = Vector6::<f64>::zeros();
+        row[4] = 1.0;
+        row[5] = s;
+        normal += row * row.transpose() * weight;
+        rhs += row * (0.5 * GRAVITY_MPS2 * s * s * weight);
     }
     let cholesky = normal.cholesky()?;
     let x = cholesky.solve(&rhs);
@@ -182,6 +228,51 @@ pub fn fit_flight(points: &[Projected], index: u32, sigma_m: f64) -> Option<Flig
         chi2_gain,
         vz_sigma_mps: sigma * vz_variance.max(0.0).sqrt(),
     })
+}
+
+/// The highest flight an outlier may reveal (m), for [`flight_parallax_m`]: a kick at the
+/// rules' 6.5 m/s limit, 45° up (the longest chip), rises (6.5 m/s)² / 4g = 1.08 m.
+pub const MAX_FLIGHT_HEIGHT_M: f64 = 1.08;
+
+/// How far (m) a camera at `camera` can see a flying ball from its ground point `ground`:
+/// the displacement z·|P − C| / (C_z − z) at [`MAX_FLIGHT_HEIGHT_M`], plus [`FLIGHT_GATE_M`].
+/// A rejected detection farther than this from the flat track cannot be the kicked ball (a
+/// spare ball beside the field, a false detection) and does not join the flight fit.
+pub fn flight_parallax_m(camera: &Vector3<f64>, ground: Vector2<f64>) -> f64 {
+    let depth = (camera.z - MAX_FLIGHT_HEIGHT_M).max(f64::EPSILON);
+    (ground - camera.xy()).norm() * MAX_FLIGHT_HEIGHT_M / depth + FLIGHT_GATE_M
+}
+
+/// At most this share of a kick's detections is left out of its flight fit as outliers: the
+/// flat filter's rejects join the fit ([`ChipTracker::outlier_point`]), and a false ball (in
+/// 0.1 % of camera frames in the reference logs) or a touch among them must not spoil it, but
+/// a flight explains most of the detections after its kick.
+pub const MAX_REJECTED_SHARE: f64 = 0.25;
+
+/// [`fit_flight`] with iterative outlier rejection: while the detection farthest from the
+/// fitted flight's projection lies beyond [`FLIGHT_GATE_M`], it is left out and the flight
+/// refitted (at most [`MAX_REJECTED_SHARE`] of the points, keeping [`MIN_FIT_POINTS`]).
+pub fn fit_flight_robust(points: &[Projected], sigma_m: f64) -> Option<FlightFit> {
+    let mut kept = points.to_vec();
+    let max_rejected = (points.len() as f64 * MAX_REJECTED_SHARE) as usize;
+    loop {
+        let fit = fit_flight(&kept, 0, sigma_m)?;
+        let worst = kept
+            .iter()
+            .enumerate()
+            .map(|(i, p)| (i, (fit.hop.project(p.t, &p.camera) - p.pos).norm()))
+            .max_by(|a, b| a.1.total_cmp(&b.1));
+        match worst {
+            Some((i, residual))
+                if residual > FLIGHT_GATE_M
+                    && points.len() - kept.len() < max_rejected
+                    && kept.len() > MIN_FIT_POINTS =>
+            {
+                kept.remove(i);
+            }
+            _ => return Some(fit),
+        }
+    }
 }
 
 /// A flight must beat the ground model by this much (χ² with one degree of freedom at
@@ -301,6 +392,16 @@ impl ChipTracker {
     }
 
     fn push_point(&mut self, p: Projected) {
+        // A restart hands over its candidate's detections, some of which came in as outliers.
+        if self
+            .points
+            .iter()
+            .rev()
+            .take(MAX_FLIGHT_POINTS)
+            .any(|q| *q == p)
+        {
+            return;
+        }
         if self.points.len() >= MAX_FLIGHT_POINTS {
             self.points.remove(0);
         }
@@ -325,9 +426,18 @@ impl ChipTracker {
         self.try_chip(sigma_m)
     }
 
+    /// A detection the flat filter rejected (outside its gate). Within [`FLIGHT_DETECT_S`] of
+    /// a kick it still joins the flight fit: each camera sees a flying ball displaced away
+    /// from itself, so the flat filter, following one camera's view, rejects the others' —
+    /// the very detections whose disagreement shows the height. A false ball among them is
+    /// left out by the fit ([`fit_flight_robust`]). Returns `true` when it revealed a chip.
+    pub fn outlier_point(&mut self, p: Projected, sigma_m: f64) -> bool {
+        self.ground_point(p, sigma_m)
+    }
+
     /// Fits the kick's detections; a chip starts the flight. Returns whether it did.
     fn try_chip(&mut self, sigma_m: f64) -> bool {
-        let Some(fit) = fit_flight(&self.points, 0, sigma_m) else {
+        let Some(fit) = fit_flight_robust(&self.points, sigma_m) else {
             return false;
         };
         let chip = fit.hop.vz > 0.0
@@ -478,6 +588,61 @@ mod tests {
         assert!(hop.apex_m() > CHIP_APEX_M);
         assert!((hop.landing_t() - truth.landing_t()).abs() < 0.03);
         assert!(fit.chi2_gain >= MIN_CHIP_CHI2_GAIN, "{fit:?}");
+    }
+
+    #[test]
+    fn a_false_ball_among_a_chips_detections_is_left_out() {
+        let truth = Hop {
+            t_ref: 10.0,
+            p_ref: Vector2::new(-0.5, -2.0),
+            vel: Vector2::new(3.0, 0.0),
+            z_ref: 0.0,
+            vz: 2.0,
+            index: 0,
+        };
+        let mut points = observe(&truth, 10.12);
+        // A false detection 0.4 m off among them (inside the parallax gate).
+        points.insert(
+            9,
+            Projected {
+                pos: points[9].pos + Vector2::new(0.3, 0.25),
+                ..points[9]
+            },
+        );
+        assert!(fit_flight(&points, 0, 0.002).unwrap().rms_m > 0.05);
+        let fit = fit_flight_robust(&points, 0.002).unwrap();
+        assert!(fit.rms_m < 0.004, "rms {}", fit.rms_m);
+        assert!((fit.hop.vz - 2.0).abs() < 0.15, "{fit:?}");
+    }
+
+    #[test]
+    fn a_chip_seen_by_one_camera_from_two_frames_after_the_kick_starts_on_the_ground() {
+        // 2.2 m/s along +y, 2.2 m/s up (apex 0.247 m), from 1.8 m beside camera 0; its first
+        // detection comes 33 ms after the kick, the ball already 6 cm up.
+        let kick = Hop {
+            t_ref: 30.0,
+            p_ref: Vector2::new(0.2, -3.2),
+            vel: Vector2::new(0.0, 2.2),
+            z_ref: 0.0,
+            vz: 2.2,
+            index: 0,
+        };
+        let camera = cameras()[0];
+        let points: Vec<Projected> = (2..18)
+            .map(|i| {
+                let t = kick.t_ref + f64::from(i) / 60.0;
+                Projected {
+                    t,
+                    pos: kick.project(t, &camera) + noise(i as usize),
+                    camera,
+                }
+            })
+            .collect();
+        let fit = fit_flight(&points, 0, 0.002).unwrap();
+        assert!((fit.hop.apex_m() - kick.apex_m()).abs() < 0.05, "{fit:?}");
+        // The hop is referred to its first detection: v_z then is 2.2 − g·33 ms.
+        let vz_then = kick.vz - GRAVITY_MPS2 * (fit.hop.t_ref - kick.t_ref);
+        assert!((fit.hop.vz - vz_then).abs() < 0.3, "{fit:?}");
     }
 
     #[test]
