@@ -10,6 +10,13 @@
 //! trackers, e.g. TIGERs' chip-kick fitter and ER-Force's ball tracker, both fitting a
 //! parabola to projected detections with the camera positions).
 //!
+//! The flight from a kick starts on the ground at the kick time that fits best
+//! ([`KICK_TIME_RANGE_S`]): one camera alone cannot tell a ball high up from one farther away
+//! on the ground. Detections the flat filter rejected join the fit
+//! ([`ChipTracker::outlier_point`]): the flat filter follows one camera's view of a flying
+//! ball, and the other cameras' views are what shows the height; [`fit_flight_robust`] leaves
+//! out a false ball among them.
+//!
 //! A kick is a chip when the fitted apex is above robot height, 0.15 m (the TIGERs pass
 //! detector's chip criterion, detection-practice.md §1.5), and the flight explains the
 //! detections significantly better than a decelerating ball on the ground
