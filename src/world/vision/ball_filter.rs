@@ -21,15 +21,20 @@
 //! The real ball still leaves the field tracked (it crosses the line in-gate). While the
 //! track is outside the field too (the game ball went out and waits for placement), a ball
 //! outside is taken only where the game ball could have got to since it was last measured
-//! (at [`BallFilterConfig::max_speed_mps`]): a ball cannot jump metres between two frames. A
-//! ball outside is otherwise taken only when no track is alive (the game ball was lost for
-//! [`BallFilterConfig::max_coast_s`]).
+//! (at [`BallFilterConfig::max_speed_mps`]): a ball cannot jump metres between two frames;
+//! and only while the track is in view (measured within
+//! [`BallFilterConfig::visible_within_s`]). A ball outside never starts a track, nor takes
+//! over a track that went unseen: once the game ball has vanished (picked up after a goal,
+//! hidden by the robot that places it) a ball first seen outside the field cannot be told
+//! from a spare ball, and the rules put the game ball back inside (kick-off mark, placement
+//! position) before play goes on, so there is no ball until one is seen inside the field or
+//! the track is measured again in its gate.
 
 use nalgebra::{Vector2, Vector3};
 use serde::{Deserialize, Serialize};
 
 use super::camera_bias::{CameraBiases, CameraView};
-use super::chip::{ChipTracker, FlightState, Projected};
+use super::chip::{ChipTracker, FlightState, Projected, flight_parallax_m};
 use super::kalman::AxisCov;
 use crate::world::frame::BallState;
 use crate::world::geometry::{BallModel, ChipModel};
@@ -144,7 +149,8 @@ pub struct BallFilterStats {
     pub restarts: u64,
     /// Tracks dropped after coasting too long.
     pub lost: u64,
-    /// Confirmed candidates outside the field not taken while the game ball was inside.
+    /// Confirmed candidates outside the field not taken (they do not continue a track that
+    /// is outside too).
     pub rejected_outside: u64,
     /// Chip kicks found (flights above robot height).
     pub chips: u64,
@@ -158,7 +164,8 @@ struct Track {
     cov: AxisCov,
     /// Speed at the last kick or release (for the slide/roll switch).
     v0: f64,
-    /// Time of the first point of the last restart (about the kick).
+    /// Time of the first point of the last restart (about the kick); −∞ after a chip's
+    /// landing, which is no kick: its speed is then not refined as a kick speed.
     restart_t: f64,
     near_robot: bool,
     last_seen: f64,
@@ -485,6 +492,20 @@ impl BallFilter {
             }
         }
         self.stats.outliers += 1;
+        let sigma = self.config.measurement_sigma_m;
+        if self.track.is_some()
+            && m.projected().is_some_and(|p| {
+                (p.pos - near).norm() <= flight_parallax_m(&p.camera, near)
+                    && self.chip.outlier_point(p, sigma)
+            })
+        {
+            // It revealed a chip: the track follows the flight from now on.
+            if let Some(track) = &mut self.track {
+                track.last_seen = m.t;
+            }
+            self.candidates.clear();
+            return;
+        }
         self.add_to_candidates(m);
     }
 
@@ -502,9 +523,11 @@ impl BallFilter {
             vel,
             // The landing point is known to the flight fit's precision, the speed less well.
             cov: AxisCov::diagonal(4.0 * var, 0.01),
-            // Rolling at once (the bounces took the sliding out of it).
+            // Rolling at once (the bounces took the sliding out of it); refining v0 as after
+            // a kick would turn a detection a little faster than the hand-over speed into
+            // sliding at 3 m/s², and the track would fall behind the rolling ball.
             v0: vel.norm() / self.model.k_switch.max(f64::EPSILON),
-            restart_t: t,
+            restart_t: f64::NEG_INFINITY,
             near_robot: false,
             last_seen: track.last_seen,
         };
@@ -558,8 +581,8 @@ impl BallFilter {
         if fit.vel.norm() > config.max_speed_mps {
             return;
         }
-        // The game-ball rule: an alive track inside the field is not replaced by a ball
-        // outside it (the candidate is kept while it lasts).
+        // The game-ball rule: a ball outside the field never replaces an alive track inside
+        // it and never starts a track (the candidate is kept while it lasts).
         let outside = |pos| self.field.is_some_and(|f| f.outside(pos));
         // Nor by a ball outside it that the game ball cannot have reached since it was last
         // measured, even at the fastest speed a ball can have (`max_speed_mps`): a spare ball
@@ -569,11 +592,16 @@ impl BallFilter {
                 config.max_speed_mps * (fit.t - track.last_seen).max(0.0) + CANDIDATE_TOLERANCE_M;
             (fit.pos - track.pos).norm() > reach_m
         };
-        if let Some(track) = &self.track
-            && m.t - track.last_seen <= config.max_coast_s
-            && outside(fit.pos)
-            && (!outside(track.pos) || unreachable(track))
-        {
+        // A ball outside is the game ball only as a jump of a track that is outside too and
+        // in view (measured within `visible_within_s`: the ball stopped at the wall, or was
+        // nudged): one first seen there after the game ball vanished (picked up after a
+        // goal, or no track at all) cannot be told from a spare ball.
+        let continues_game_ball = self.track.as_ref().is_some_and(|track| {
+            fit.t - track.last_seen <= config.visible_within_s
+                && outside(track.pos)
+                && !unreachable(track)
+        });
+        if outside(fit.pos) && !continues_game_ball {
             self.stats.rejected_outside += 1;
             return;
         }
