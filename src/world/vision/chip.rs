@@ -573,17 +573,21 @@ mod tests {
         out
     }
 
-    #[test]
-    fn a_chip_is_recovered_from_two_cameras() {
-        // 3 m/s along +x, 2 m/s up from the ground: apex 0.204 m, landing after 0.408 s.
-        let truth = Hop {
+    /// 3 m/s along +x, 2 m/s up from the ground: apex 0.204 m, landing after 0.408 s.
+    fn two_camera_chip() -> Hop {
+        Hop {
             t_ref: 10.0,
             p_ref: Vector2::new(-0.5, -2.0),
             vel: Vector2::new(3.0, 0.0),
             z_ref: 0.0,
             vz: 2.0,
             index: 0,
-        };
+        }
+    }
+
+    #[test]
+    fn a_chip_is_recovered_from_two_cameras() {
+        let truth = two_camera_chip();
         let points = observe(&truth, 10.12);
         let fit = fit_flight(&points, 0, 0.002).unwrap();
         let hop = fit.hop;
@@ -599,14 +603,7 @@ mod tests {
 
     #[test]
     fn a_false_ball_among_a_chips_detections_is_left_out() {
-        let truth = Hop {
-            t_ref: 10.0,
-            p_ref: Vector2::new(-0.5, -2.0),
-            vel: Vector2::new(3.0, 0.0),
-            z_ref: 0.0,
-            vz: 2.0,
-            index: 0,
-        };
+        let truth = two_camera_chip();
         let mut points = observe(&truth, 10.12);
         // A false detection 0.4 m off among them (inside the parallax gate).
         points.insert(
