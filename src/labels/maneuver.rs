@@ -129,23 +129,22 @@ impl Phase {
             standoff_s: self.standoff_s,
         }
     }
+}
 
-    /// The maneuver this phase shows, if any, and whether it shows it clearly. Circling or
-    /// standing off the ball (A-D), carrying it (D-M) and a dribble of `kick_max_hold_s` or
-    /// more that turned (D-R) do. A hold that only turned briefly (a quick D-R, or a strike
-    /// turning to aim) or only lasted (holding the ball still) shows D-R weakly: it decides
-    /// only when no phase shows a maneuver clearly. A plain approach or touch shows nothing.
-    fn signature(&self, config: &LabelConfig) -> Option<(Skill, bool)> {
-        let features = self.features();
-        match classify(&features, config) {
-            Skill::Kick => None,
-            Skill::DribblingRotate => Some((
-                Skill::DribblingRotate,
-                features.held_s >= config.kick_max_hold_s
-                    && features.turn_rad >= config.turn_min_rad,
-            )),
-            skill => Some((skill, true)),
-        }
+/// The maneuver a phase with `features` shows, if any, and whether it shows it clearly.
+/// Circling or standing off the ball (A-D), carrying it (D-M) and a dribble of
+/// `kick_max_hold_s` or more that turned (D-R) do. A hold that only turned briefly (a quick
+/// D-R, or a strike turning to aim) or only lasted (holding the ball still) shows D-R weakly:
+/// it decides only when no phase shows a maneuver clearly. A plain approach or touch shows
+/// nothing.
+fn signature(features: &ManeuverFeatures, config: &LabelConfig) -> Option<(Skill, bool)> {
+    match classify(features, config) {
+        Skill::Kick => None,
+        Skill::DribblingRotate => Some((
+            Skill::DribblingRotate,
+            features.held_s >= config.kick_max_hold_s && features.turn_rad >= config.turn_min_rad,
+        )),
+        skill => Some((skill, true)),
     }
 }
 
@@ -166,8 +165,9 @@ pub fn features(
     let mut has_held = false;
     let mut last_t: Option<f64> = None;
     let close = |phase: &Phase, last_shown: &mut [Option<ManeuverFeatures>; 2]| {
-        if let Some((_, clear)) = phase.signature(config) {
-            last_shown[usize::from(!clear)] = Some(phase.features());
+        let features = phase.features();
+        if let Some((_, clear)) = signature(&features, config) {
+            last_shown[usize::from(!clear)] = Some(features);
         }
     };
     for frame in frames {

@@ -317,8 +317,15 @@ pub fn compare(
     let mut maneuver_confusion = Confusion::skills();
     let mut maneuver_confusion_kicked = Confusion::skills();
     let mut sda_confusion = Confusion::skills();
+    // A label of a possession whose robot ran no skill (a presser's) has no truth to count
+    // against: it leaves the labelled Table 1 as the possession leaves the truth's. Labels of
+    // possessions that did not happen stay, as the errors they are.
+    let mut in_table1 = vec![true; labelled.labels.len()];
     for (p, found) in truth.possessions.iter().zip(&possession_match) {
         let label = found.map(|j| &labelled.labels[j]);
+        if let (None, Some(j)) = (p.skill, found) {
+            in_table1[*j] = false;
+        }
         if let Some(skill) = p.skill {
             maneuver_confusion.push(skill, label.map(|l| l.maneuver));
             if p.kick.is_some() {
@@ -329,22 +336,12 @@ pub fn compare(
             sda_confusion.push(choice.skill, label.map(|l| l.sda_skill_at_start));
         }
     }
-    // A label of a possession whose robot ran no skill (a presser's) has no truth to count
-    // against: it leaves the labelled table as the possession leaves the truth's. Labels of
-    // possessions that did not happen stay, as the errors they are.
-    let unknown: Vec<usize> = truth
-        .possessions
-        .iter()
-        .zip(&possession_match)
-        .filter(|(p, _)| p.skill.is_none())
-        .filter_map(|(_, found)| *found)
-        .collect();
     let comparable: Vec<PossessionLabel> = labelled
         .labels
         .iter()
-        .enumerate()
-        .filter(|(j, _)| !unknown.contains(j))
-        .map(|(_, l)| l.clone())
+        .zip(&in_table1)
+        .filter(|(_, keep)| **keep)
+        .map(|(l, _)| l.clone())
         .collect();
     let table1 = table1::compare(truth, &comparable);
     let within = table1.iter().filter(|c| c.within).count() as u64;

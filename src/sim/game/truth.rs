@@ -494,41 +494,29 @@ enum Ran {
 /// stints) ran; `None` when nothing ran, or when the last such stint was a presser's
 /// behaviour, not a skill.
 fn executed_skill(decisions: &[&GameDecision], min_s: f64) -> Option<Skill> {
-    let mut last: Option<Ran> = None;
-    let mut any = false;
-    // The stint running: what ran, its first and last tick.
-    let mut stint: Option<(Ran, f64, f64)> = None;
-    let end_stint = |stint: Option<(Ran, f64, f64)>, last: &mut Option<Ran>| {
-        if let Some((ran, from, to)) = stint
-            && ran != Ran::Skill(Skill::Kick)
-            && to - from >= min_s
-        {
-            *last = Some(ran);
-        }
-    };
-    for d in decisions {
-        let ran = match d.behaviour {
-            Behaviour::Sda => match d.skill {
-                Some(skill) => Ran::Skill(skill),
-                None => continue,
-            },
-            Behaviour::ClearBall | Behaviour::DriveToBall => Ran::Behaviour,
-            _ => continue,
-        };
-        any |= matches!(ran, Ran::Skill(_));
-        match &mut stint {
-            Some((running, _, to)) if *running == ran => *to = d.t_s,
-            _ => {
-                end_stint(stint, &mut last);
-                stint = Some((ran, d.t_s, d.t_s));
-            }
-        }
-    }
-    end_stint(stint, &mut last);
+    let ticks: Vec<(Ran, f64)> = decisions
+        .iter()
+        .filter_map(|d| match d.behaviour {
+            Behaviour::Sda => d.skill.map(|skill| (Ran::Skill(skill), d.t_s)),
+            Behaviour::ClearBall | Behaviour::DriveToBall => Some((Ran::Behaviour, d.t_s)),
+            _ => None,
+        })
+        .collect();
+    // Stints: runs of ticks of one skill or behaviour.
+    let last = ticks
+        .chunk_by(|a, b| a.0 == b.0)
+        .rfind(|stint| {
+            let (ran, from) = stint[0];
+            ran != Ran::Skill(Skill::Kick) && stint[stint.len() - 1].1 - from >= min_s
+        })
+        .map(|stint| stint[0].0);
     match last {
         Some(Ran::Skill(skill)) => Some(skill),
         Some(Ran::Behaviour) => None,
-        None => any.then_some(Skill::Kick),
+        None => ticks
+            .iter()
+            .any(|(ran, _)| matches!(ran, Ran::Skill(_)))
+            .then_some(Skill::Kick),
     }
 }
 
