@@ -2,17 +2,22 @@
 //!
 //! 1. **Onset**: the ball speed rises by more than [`EventConfig::kick_speed_jump_mps`] within
 //!    [`EventConfig::kick_window_s`] to between the minimum and maximum kick speed.
-//! 2. **Kicker**: the robot that touched or held the ball most recently, within the last
-//!    [`EventConfig::kick_contact_memory_s`] — before any robot further away. It must stand
-//!    behind the ball on its path (within [`EventConfig::kicker_distance_m`] of the backward
-//!    ray) and face the ball's direction (within [`EventConfig::kick_heading_tolerance_rad`]).
-//!    If it does not, the rise is no kick (a held ball's jitter, a ball squeezed between two
+//! 2. **Kicker**: of the robots that touched or held the ball within the last
+//!    [`EventConfig::kick_contact_memory_s`], one that stands behind the ball on its path
+//!    (within [`EventConfig::kicker_distance_m`] of the backward ray) and faces the ball's
+//!    direction (within [`EventConfig::kick_heading_tolerance_rad`]); of several, the one
+//!    nearest to the backward ray, whose front the ball came from. An opponent pressing beside
+//!    the ball touches it too but is off its path, so it does not hide the kicker. If no
+//!    toucher fits, the rise is no kick (a held ball's jitter, a ball squeezed between two
 //!    robots); a robot lined up behind the ball that never touched it is never the kicker.
-//! 3. **Confirmation**: over the next [`EventConfig::kick_speed_fit_s`] (or until another robot
-//!    touches the ball, but at least [`EventConfig::kick_confirm_s`]) the speed stays above
+//! 3. **Confirmation**: over the next [`EventConfig::kick_speed_fit_s`] the speed stays above
 //!    [`EventConfig::kick_min_speed_mps`] on every frame and the ball moves away from the
 //!    kicker on every frame, ending farther than [`EventConfig::kick_leave_distance_m`] from
-//!    its centre. A single-sample spike, a camera seam's alternation and a dribbled ball fail.
+//!    its centre. The window lasts at least [`EventConfig::kick_confirm_s`], unless another
+//!    robot touches the ball, the ball turns or it leaves the field first: then two samples
+//!    after the rise suffice (a kick into a robot standing 0.1–0.2 m in front of the kicker is
+//!    a kick, blocked at once). A single-sample spike, a camera seam's alternation and a
+//!    dribbled ball fail: each comes back on its second sample or never leaves the front.
 //! 4. **Speed and time**: a least-squares line through the ball positions of the confirmation
 //!    window gives the speed, corrected to the kick time by the sliding deceleration; the kick
 //!    time is when that line leaves the kicker's front (robot radius + ball radius).
@@ -191,30 +196,33 @@ impl KickDetector {
         self.pending = None;
     }
 
-    /// The most recent toucher, if it stands behind the ball and faces its direction.
+    /// The kicker: of the robots that touched or held the ball within the contact memory,
+    /// the one that stands behind the ball on its path and faces its direction, nearest to
+    /// the ball's backward path when several do. A robot beside the ball that touched it too
+    /// (an opponent pressing the dribbler, or running alongside it) is off the line the ball
+    /// came along, so it does not hide the robot whose front sent it; a robot that never
+    /// touched the ball is never the kicker.
     fn kicker(&self, frame: &Frame, ball: &BallState, config: &EventConfig) -> Option<RobotKey> {
-        let (_, key) = self
-            .contacts
-            .iter()
-            .rev()
-            .filter_map(|&(tc, key)| {
-                frame
-                    .robot(key)
-                    .map(|r| (tc, key, (r.pos - ball.pos).norm()))
-            })
-            .max_by(|a, b| a.0.total_cmp(&b.0).then(b.2.total_cmp(&a.2)))
-            .map(|(tc, key, _)| (tc, key))?;
-        let robot = frame.robot(key)?;
         let direction = ball.vel.try_normalize(1e-9)?;
-        let rel = robot.pos - ball.pos;
-        let back = -rel.dot(&direction);
-        let lateral = (rel + direction * back).norm();
-        let heading_ok = angle_between(robot.theta_rad, direction.y.atan2(direction.x))
-            <= config.kick_heading_tolerance_rad;
-        ((0.0..=config.kicker_search_m).contains(&back)
-            && lateral <= config.kicker_distance_m
-            && heading_ok)
-            .then_some(key)
+        let mut best: Option<(f64, RobotKey)> = None;
+        for &(_, key) in &self.contacts {
+            let Some(robot) = frame.robot(key) else {
+                continue;
+            };
+            let rel = robot.pos - ball.pos;
+            let back = -rel.dot(&direction);
+            let lateral = (rel + direction * back).norm();
+            let heading_ok = angle_between(robot.theta_rad, direction.y.atan2(direction.x))
+                <= config.kick_heading_tolerance_rad;
+            if (0.0..=config.kicker_search_m).contains(&back)
+                && lateral <= config.kicker_distance_m
+                && heading_ok
+                && best.is_none_or(|(l, _)| lateral < l)
+            {
+                best = Some((lateral, key));
+            }
+        }
+        best.map(|(_, key)| key)
     }
 
     /// One more frame of a rise being confirmed.
@@ -249,9 +257,16 @@ impl KickDetector {
             self.pending = Some(pending);
             return None;
         }
-        if elapsed + 1e-9 < config.kick_confirm_s
-            || pending.distance_m < config.kick_leave_distance_m
-        {
+        // A window cut short by a robot or a turn keeps the rule of a ball that leaves the
+        // field first ([`Self::take_pending`]): two samples after the rise, both leaving at
+        // kick speed, already past the kicker's front. A single-sample spike or a seam's
+        // alternation comes back on its second sample and never gets there.
+        let long_enough = if ended_early {
+            pending.samples.len() >= 2
+        } else {
+            elapsed + 1e-9 >= config.kick_confirm_s
+        };
+        if !long_enough || pending.distance_m < config.kick_leave_distance_m {
             return None;
         }
         let start = fit(&pending, config)?;
@@ -515,6 +530,49 @@ mod tests {
             frame(t, (x + 0.1115, 0.0, v, 0.0), vec![a], true)
         });
         assert!(found.is_empty(), "{found:?}");
+    }
+
+    #[test]
+    fn an_opponent_pressing_alongside_does_not_hide_the_kicker() {
+        // C runs alongside A's ball, facing the same way, its hull on the ball (0.115 m from
+        // its centre, within the 0.1215 m touch distance); A kicks along +x between two
+        // frames. On the first frame after, both touched the ball and C is the nearer (0.117
+        // against 0.131 m), but the ball's path leads back to A's front, not to C.
+        let found = starts(1.0, |t| {
+            let c = robot(C, 0.1115, 0.115, 0.0);
+            frame(t, sliding(t, 0.49, 3.0), holder_and(&[c]), true)
+        });
+        assert_eq!(found.len(), 1, "{found:?}");
+        assert_eq!(found[0].kicker, A);
+    }
+
+    #[test]
+    fn a_kick_into_a_robot_just_ahead_is_a_kick() {
+        // C stands facing A with its hull 0.22 m from A's front: a 3 m/s ball reaches it
+        // between the second and third frame after the rise and bounces back at half speed.
+        // Three samples leave A at kick speed and the last is 0.21 m from A's centre, beyond
+        // the 0.16 m: a kick, blocked at once, though the window was cut short of 0.05 s.
+        let contact_x = 0.22;
+        let found = starts(1.0, |t| {
+            let (x, y, v, vy) = sliding(t, 0.5, 3.0);
+            let ball = if x > contact_x {
+                (contact_x - 0.5 * (x - contact_x), y, -0.5 * v, vy)
+            } else {
+                (x, y, v, vy)
+            };
+            let c = robot(C, contact_x + 0.1115, 0.0, std::f64::consts::PI);
+            frame(t, ball, holder_and(&[c]), true)
+        });
+        assert_eq!(found.len(), 1, "{found:?}");
+        assert_eq!(found[0].kicker, A);
+        assert!((found[0].at.t_s - 0.5).abs() < DT, "{}", found[0].at.t_s);
+        // The line through three samples of the sliding ball, corrected by the known
+        // deceleration, is exact: 3 − 3·DT, plus 3 m/s² × DT back to the kick.
+        assert!(
+            (found[0].vel.norm() - 3.0).abs() < 0.02,
+            "{}",
+            found[0].vel.norm()
+        );
     }
 
     #[test]

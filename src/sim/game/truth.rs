@@ -101,9 +101,10 @@ pub struct GameTruth {
     pub frames: Vec<FrameTruth>,
     /// Which team defended the positive half from when (s), in time order.
     pub positive_half: Vec<(f64, Team)>,
-    /// Kicker firings whose ball never left: another robot touched it (or the kicker fired
-    /// again) before it was `kick_leave_distance_m` from the kicker. Not kicks (see
-    /// [`TrueKick`]), counted so the report can say how many there were.
+    /// Kicker firings whose ball never left: it was not `kick_leave_distance_m` from the
+    /// kicker within the events' confirmation window (`kick_speed_fit_s`), or the kicker fired
+    /// again first. Not kicks (see [`TrueKick`]), counted so the report can say how many there
+    /// were.
     pub blocked_kicks: u64,
 }
 
@@ -324,7 +325,10 @@ impl TruthRecorder {
         let kick = &self.truth.kicks[flight.kick];
         let (kicker, since) = (kick.kicker, truth.t_s - kick.t_s);
         if !flight.left {
-            if touches.iter().any(|r| *r != kicker) {
+            // The events' confirmation window: a kick's ball is past the leave distance by
+            // its end. A robot already touching the ball when it is fired (an opponent
+            // pressing the dribbler) does not stop it leaving, so touches do not decide.
+            if since > self.events.kick_speed_fit_s + 1e-9 {
                 self.drop_kick(flight.kick);
                 return;
             }
@@ -651,11 +655,42 @@ mod tests {
             facts(&[B1, Y1], &[kick(1.0)], &[], &d),
         );
         r.push(&frame(1.02, 0.1, 0.0, 0.2), facts(&[Y1], &[], &[], &[]));
+        // Still there when the events' 0.1 s confirmation window is over.
+        r.push(&frame(1.12, 0.1, 0.0, 0.2), facts(&[Y1], &[], &[], &[]));
+        assert_eq!(r.truth.blocked_kicks, 1, "dropped when the window closed");
         let truth = r.finish();
         assert!(truth.kicks.is_empty());
         assert_eq!(truth.blocked_kicks, 1);
         // Yellow 1 within M_exit of the ball: a threat at that tick.
         assert!(truth.frames[0].threat);
+    }
+
+    #[test]
+    fn a_firing_while_an_opponent_presses_beside_the_ball_is_a_kick() {
+        let mut r = TruthRecorder::new(EventConfig::default(), LabelConfig::default());
+        let d = [pass_decision(1.0)];
+        // Yellow 1 presses from the side, its hull on the ball, when blue 1 fires.
+        let beside = |mut f: Frame| {
+            f.robots[0].pos = Vector2::new(0.1, 0.12);
+            f
+        };
+        r.push(
+            &beside(frame(1.0, 0.1, 0.0, 0.0)),
+            facts(&[B1, Y1], &[kick(1.0)], &[], &d),
+        );
+        // The ball leaves along +x all the same: 0.17 m from blue 1 after one frame.
+        r.push(
+            &beside(frame(1.02, 0.17, 2.5, 0.0)),
+            facts(&[], &[], &[], &[]),
+        );
+        r.push(
+            &beside(frame(1.8, 1.9, 1.0, 0.0)),
+            facts(&[B2], &[], &[B2], &[]),
+        );
+        let truth = r.finish();
+        assert_eq!(truth.blocked_kicks, 0);
+        assert_eq!(truth.kicks.len(), 1);
+        assert_eq!(truth.kicks[0].outcome, Some(KickOutcome::Completed));
     }
 
     #[test]
