@@ -7,7 +7,8 @@
 //! - **what became of each kick**, from the engine's contacts (not from frames): the first
 //!   robot other than the kicker (blind for `kicker_blind_s` while the ball leaves it) that
 //!   *controls* the ball — it is on its dribbler bar, or the ball it touched rests within its
-//!   reach within `reception_window_s` — ends the path, completed (a teammate) or intercepted
+//!   reach within `reception_window_s` — ends the path (a robot already touching the ball when
+//!   it was fired counts only once it has let go), completed (a teammate) or intercepted
 //!   (an opponent; for shots saved by the goalkeeper or blocked); a ball out is out (shots:
 //!   missed, or goal between the posts), a ball at rest for `rest_timeout_s` or a stoppage is
 //!   stopped; a touch without control before either is a deflection — the events' outcome
@@ -132,6 +133,11 @@ struct Flight {
     left: bool,
     touched: Vec<(RobotKey, f64)>,
     rest_since: Option<f64>,
+    /// Robots other than the kicker already touching the ball when it was fired (an opponent
+    /// pressing the dribbler), while that contact lasts: the ball leaving along their hull is
+    /// the kick's start, not a deflection (the labeller sees no new touch there either). A
+    /// robot that lets go and touches the ball again counts. `None` before the first step.
+    pressing: Option<Vec<RobotKey>>,
 }
 
 /// Builds the [`GameTruth`] frame by frame.
@@ -268,6 +274,7 @@ impl TruthRecorder {
             left: false,
             touched: Vec::new(),
             rest_since: None,
+            pressing: None,
         });
     }
 
@@ -324,6 +331,10 @@ impl TruthRecorder {
         };
         let kick = &self.truth.kicks[flight.kick];
         let (kicker, since) = (kick.kicker, truth.t_s - kick.t_s);
+        let pressing = flight
+            .pressing
+            .get_or_insert_with(|| touches.iter().copied().filter(|r| *r != kicker).collect());
+        pressing.retain(|r| touches.contains(r));
         if !flight.left {
             // The events' confirmation window: a kick's ball is past the leave distance by
             // its end. A robot already touching the ball when it is fired (an opponent
@@ -340,7 +351,10 @@ impl TruthRecorder {
                 return;
             }
         }
-        let counts = |r: &RobotKey| *r != kicker || since > self.events.kicker_blind_s;
+        let pressing = flight.pressing.clone().unwrap_or_default();
+        let counts = |r: &RobotKey| {
+            (*r != kicker || since > self.events.kicker_blind_s) && !pressing.contains(r)
+        };
         for &robot in touches.iter().filter(|r| counts(r)) {
             if !flight.touched.iter().any(|(r, _)| *r == robot) {
                 flight.touched.push((robot, truth.t_s));
@@ -711,6 +725,40 @@ mod tests {
         let k = &r.finish().kicks[0];
         assert_eq!(k.outcome, Some(KickOutcome::Deflected));
         assert_eq!(k.receiver, Some(Y1));
+    }
+
+    #[test]
+    fn a_presser_the_ball_leaves_along_is_no_deflection_until_it_lets_go() {
+        let mut r = TruthRecorder::new(EventConfig::default(), LabelConfig::default());
+        let d = [pass_decision(1.0)];
+        // Yellow 1 is touching the ball when blue 1 fires, and for the next step too, as the
+        // ball leaves along its hull; then the ball is out beside the +x goal.
+        r.push(
+            &frame(1.0, 0.1, 0.0, -3.0),
+            facts(&[B1, Y1], &[kick(1.0)], &[], &d),
+        );
+        r.push(&frame(1.02, 0.17, 2.5, -3.0), facts(&[Y1], &[], &[], &[]));
+        let mut out = frame(3.0, 4.53, 1.0, -3.0);
+        out.ball.as_mut().unwrap().pos.y = 1.5;
+        r.push(&out, facts(&[], &[], &[], &[]));
+        let k = &r.finish().kicks[0];
+        assert_eq!((k.outcome, k.receiver), (Some(KickOutcome::Out), None));
+
+        // The same, but yellow 1 lets go and touches the ball again on its way: deflected.
+        let mut r = TruthRecorder::new(EventConfig::default(), LabelConfig::default());
+        r.push(
+            &frame(1.0, 0.1, 0.0, -3.0),
+            facts(&[B1, Y1], &[kick(1.0)], &[], &d),
+        );
+        r.push(&frame(1.02, 0.17, 2.5, -3.0), facts(&[Y1], &[], &[], &[]));
+        r.push(&frame(1.04, 0.22, 2.5, -3.0), facts(&[], &[], &[], &[]));
+        r.push(&frame(1.5, 1.2, 2.0, -3.0), facts(&[Y1], &[], &[], &[]));
+        r.push(&out, facts(&[], &[], &[], &[]));
+        let k = &r.finish().kicks[0];
+        assert_eq!(
+            (k.outcome, k.receiver),
+            (Some(KickOutcome::Deflected), Some(Y1))
+        );
     }
 
     /// `n` ticks at 60 Hz from `t0` of `behaviour` running `skill`.
