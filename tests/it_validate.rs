@@ -171,3 +171,97 @@ fn twenty_minutes_meet_every_target() {
     assert!(missed.is_empty(), "missed: {missed:?}");
     assert_eq!(code(&out), 0);
 }
+
+#[test]
+fn validate_with_experiments_adds_the_episodes_and_their_counts_add_up() {
+    // A few seconds of free play and one episode per cell and approach (32).
+    let out = run(&[
+        "--quiet",
+        "validate",
+        "--minutes",
+        "0.1",
+        "--seed",
+        "2",
+        "--experiments",
+        "--episodes",
+        "1",
+        "--format",
+        "json",
+    ]);
+    assert!(
+        matches!(code(&out), 0 | 1),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    // The game's fields stay.
+    for field in FIELDS {
+        assert!(report.get(field).is_some(), "no {field}");
+    }
+    let e = &report["experiments"];
+    let n = |field: &str| {
+        e[field]
+            .as_u64()
+            .unwrap_or_else(|| panic!("no experiments.{field}"))
+    };
+    assert_eq!(n("episodes_per_cell"), 1);
+    assert_eq!(e["cells"].as_array().unwrap().len(), 8);
+    assert_eq!(n("episodes"), 8 * 4);
+    let total = |field: &str| -> u64 {
+        e[field]["counts"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .flat_map(|row| row.as_array().unwrap())
+            .map(|c| c.as_u64().unwrap())
+            .sum()
+    };
+    // Every episode has one judge's outcome.
+    assert_eq!(total("judge_confusion"), n("episodes"));
+    // Every true possession of ρ with an executed skill is in one of the two maneuver
+    // matrices (ρ always runs a skill, so that is every one), the kicked ones a subset.
+    assert_eq!(
+        total("maneuver_confusion") + total("sda_maneuver_confusion"),
+        n("rho_possessions_true")
+    );
+    assert!(total("maneuver_confusion_kicked") <= total("maneuver_confusion"));
+    assert!(n("rho_possessions_matched") <= n("rho_possessions_true"));
+    assert!(n("rho_possessions_matched") <= n("rho_possessions_labelled"));
+    assert!(n("episodes_without_rho_possession") <= n("episodes"));
+    assert!(n("episodes_rho_fired") <= n("episodes"));
+    assert!(n("successes_kick_found") <= n("successes_rho_fired"));
+    // ρ ticks every frame of every episode: thousands of frames compared.
+    assert!(n("frames_compared") > 1000);
+    for field in [
+        "p_frame_agreement",
+        "a_frame_agreement",
+        "maneuver_accuracy",
+        "pass_outcome_agreement",
+        "possession_precision",
+        "possession_recall",
+    ] {
+        let v = e[field].as_f64().unwrap_or_else(|| panic!("{field}"));
+        assert!((0.0..=1.0).contains(&v), "{field} = {v}");
+    }
+    // The experiments' targets join the game's, and the exit code follows all of them.
+    let targets = report["targets"].as_array().unwrap();
+    assert!(
+        targets
+            .iter()
+            .any(|t| t["metric"] == "experiments.maneuver_accuracy")
+    );
+    let met = targets.iter().all(|t| t["met"] == true);
+    assert_eq!(report["all_targets_met"], met);
+    assert_eq!(code(&out) == 0, met);
+    // Without --experiments the object is absent.
+    let out = run(&[
+        "--quiet",
+        "validate",
+        "--minutes",
+        "0.1",
+        "--format",
+        "json",
+    ]);
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(report.get("experiments").is_none());
+}

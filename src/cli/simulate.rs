@@ -149,6 +149,15 @@ impl OpponentArg {
     }
 }
 
+/// The experiments' executor: it decides with the configured labeller thresholds (P, A, E,
+/// δ).
+pub(super) fn experiment_executor(context: &Context) -> ExecutorParams {
+    ExecutorParams {
+        labels: context.config.labels.clone(),
+        ..ExecutorParams::default()
+    }
+}
+
 /// One episode with the CLI's perception.
 pub fn run_one(
     params: &SimParams,
@@ -167,7 +176,7 @@ pub fn run_one(
 }
 
 /// The file stem of an episode's recording.
-fn episode_name(spec: &EpisodeSpec) -> String {
+pub(super) fn episode_name(spec: &EpisodeSpec) -> String {
     format!(
         "{}_{}_{}mm_{}_{:04}",
         spec.cell.experiment.name().to_ascii_lowercase(),
@@ -288,11 +297,7 @@ pub(super) fn run(context: &Context, args: &SimulateArgs) -> anyhow::Result<Outc
         fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     }
     let params = context.config.sim.clone();
-    // The executor decides with the configured labeller thresholds (P, A, E, δ).
-    let executor = ExecutorParams {
-        labels: context.config.labels.clone(),
-        ..ExecutorParams::default()
-    };
+    let executor = experiment_executor(context);
     let specs = episode_specs(&cells, &approaches, args.episodes, args.seed);
     let bar = progress_bar(context.progress_visible, specs.len() as u64);
     if let Some(external) = &external {

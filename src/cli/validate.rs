@@ -1,23 +1,32 @@
 //! `ssl-skills validate`: plays a free-play game in the embedded simulator, records it,
 //! re-labels the recording through the normal label pipeline (frames of the world model from
 //! the rendered vision, not the simulator's state) and reports how the labels agree with the
-//! executor's truth ([`crate::validation`]). Exits 1 when a target of issue #15 is missed, so
-//! it works as a check.
+//! executor's truth ([`crate::validation`]). With `--experiments` it does the same with the
+//! paper's EXP1 and EXP2 episodes, one recording per episode
+//! ([`crate::validation::experiments`]). Exits 1 when a target of issue #15 is missed, so it
+//! works as a check.
 
+use std::fs::File;
 use std::io::{self, BufWriter, Write as _};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
-use anyhow::Context as _;
+use anyhow::{Context as _, bail};
 use clap::Args;
 
-use super::simulate_game::{play, write_game};
+use super::simulate::{episode_name, experiment_executor, run_one};
+use super::simulate_game::{play, write_game, write_log};
 use super::{Context, Outcome, VERSION};
 use crate::events::Event;
-use crate::input::OpenOptions;
+use crate::input::{OpenOptions, WriteOptions};
 use crate::output::validation_table::{ValidationFormat, write_report};
 use crate::pipeline::label_log_observed;
 use crate::sim::game::lineup::Lineup;
+use crate::sim::scenario::{self, Approach, Experiment};
 use crate::sim::vision::EPOCH_NS;
+use crate::sim::{episode_specs, run_all};
+use crate::validation::experiments::{
+    EpisodeCheck, ExperimentsReport, check_episode, episode_truth,
+};
 use crate::validation::{FrameComparer, Labelled, RunInfo, compare};
 
 #[derive(Debug, Args)]
@@ -25,7 +34,8 @@ pub(super) struct ValidateArgs {
     /// Simulated playing time (min, two halves). A minute takes a few seconds.
     #[arg(long, default_value_t = 2.0, value_name = "N")]
     minutes: f64,
-    /// Seed of the game (noise, planners): the same seed gives the same figures.
+    /// Seed of the game (noise, planners) and of the episodes: the same seed gives the same
+    /// figures.
     #[arg(long, default_value_t = 1, value_name = "N")]
     seed: u64,
     /// Output format: a table, JSON (one object: seed, minutes, version, every figure, the
@@ -35,18 +45,26 @@ pub(super) struct ValidateArgs {
     /// Keep the recording here (an SSL log) instead of a temporary file.
     #[arg(long, value_name = "FILE")]
     record: Option<PathBuf>,
+    /// Also run the paper's EXP1 and EXP2 episodes (every cell, A-D, D-R and D-M forced and
+    /// the SDA), record and re-label each, and check the labels of ρ's possessions against
+    /// the skill it executed and its pass against the judge (JSON: `experiments`).
+    #[arg(long)]
+    experiments: bool,
+    /// With `--experiments`: episodes per cell and approach (8 cells × 4 approaches each).
+    #[arg(long, default_value_t = 2, value_name = "N")]
+    episodes: u32,
 }
 
 pub(super) fn run(context: &Context, args: &ValidateArgs) -> anyhow::Result<Outcome> {
+    if args.experiments && args.episodes == 0 {
+        bail!("--episodes must be at least 1");
+    }
     let game = play(context, args.minutes, args.seed, Lineup::default())?;
     let processing_s = context.config.sim.vision.processing_s;
-    let temporary = args.record.is_none().then(|| {
-        std::env::temp_dir().join(format!(
-            "ssl-skills-validate-{}-{}.log",
-            std::process::id(),
-            args.seed
-        ))
-    });
+    let temporary = args
+        .record
+        .is_none()
+        .then(|| temporary_path(&format!("{}", args.seed)));
     let path = args
         .record
         .clone()
@@ -55,13 +73,54 @@ pub(super) fn run(context: &Context, args: &ValidateArgs) -> anyhow::Result<Outc
     write_game(&path, &game, processing_s)
         .with_context(|| format!("writing {}", path.display()))?;
     let mut frames = FrameComparer::new(&game.truth.frames, 0.0, context.config.labels.clone());
+    let labelled = relabel(context, &path, &mut frames);
+    if let Some(temporary) = &temporary {
+        // Best effort: a temporary file left behind is only litter.
+        let _ = std::fs::remove_file(temporary);
+    }
+    let info = RunInfo {
+        seed: args.seed,
+        minutes: args.minutes,
+        version: VERSION.to_owned(),
+    };
+    let mut report = compare(&info, &game.truth, &labelled?, &frames);
+    if args.experiments {
+        report.add_experiments(experiments(context, args.episodes, args.seed)?);
+    }
+    let stdout = io::stdout();
+    let mut out = BufWriter::new(stdout.lock());
+    write_report(&mut out, args.format, &report)?;
+    out.flush()?;
+    Ok(if report.all_targets_met {
+        Outcome::Success
+    } else {
+        Outcome::Failed
+    })
+}
+
+/// A file in the temporary directory for one recording of this process.
+fn temporary_path(name: &str) -> PathBuf {
+    std::env::temp_dir().join(format!(
+        "ssl-skills-validate-{}-{name}.log",
+        std::process::id()
+    ))
+}
+
+/// Labels the recording at `path` through the normal label pipeline, handing every frame of
+/// the world model to `frames` and keeping the detector's kicks.
+fn relabel(
+    context: &Context,
+    path: &Path,
+    frames: &mut FrameComparer<'_>,
+) -> anyhow::Result<Labelled> {
+    let processing_s = context.config.sim.vision.processing_s;
     let mut kicks = Vec::new();
     // The recording's clock starts at its first message; the simulated clock at the capture
     // of the first frame, `processing_s` earlier. Known after the first message, before any
     // frame: the comparer takes it from the first frame's receive time.
     let mut offset_s = None;
     let labelled = label_log_observed(
-        &path,
+        path,
         &OpenOptions::default(),
         &context.config,
         &mut |_, _| {},
@@ -77,29 +136,67 @@ pub(super) fn run(context: &Context, args: &ValidateArgs) -> anyhow::Result<Outc
                 kicks.push(kick.clone());
             }
         },
-    );
-    if let Some(temporary) = &temporary {
-        // Best effort: a temporary file left behind is only litter.
-        let _ = std::fs::remove_file(temporary);
-    }
-    let labelled = Labelled {
+    )?;
+    Ok(Labelled {
         kicks,
-        labels: labelled?.labels,
+        labels: labelled.labels,
         offset_s: offset_s.unwrap_or(0.0),
-    };
-    let info = RunInfo {
-        seed: args.seed,
-        minutes: args.minutes,
-        version: VERSION.to_owned(),
-    };
-    let report = compare(&info, &game.truth, &labelled, &frames);
-    let stdout = io::stdout();
-    let mut out = BufWriter::new(stdout.lock());
-    write_report(&mut out, args.format, &report)?;
-    out.flush()?;
-    Ok(if report.all_targets_met {
-        Outcome::Success
-    } else {
-        Outcome::Failed
     })
+}
+
+/// The EXP1 and EXP2 episodes, `episodes` per cell and approach, each recorded, re-labelled
+/// and checked (in parallel; the figures do not depend on the thread count).
+fn experiments(context: &Context, episodes: u32, seed: u64) -> anyhow::Result<ExperimentsReport> {
+    let cells: Vec<_> = [Experiment::Exp1, Experiment::Exp2]
+        .into_iter()
+        .flat_map(scenario::cells)
+        .collect();
+    let specs = episode_specs(&cells, &Approach::ALL, episodes, seed);
+    let params = context.config.sim.clone();
+    let executor = experiment_executor(context);
+    let checks: Vec<anyhow::Result<EpisodeCheck>> = run_all(
+        &specs,
+        |spec| {
+            let (result, recording) = run_one(&params, &executor, spec, false, true);
+            let recording = recording.expect("asked to record");
+            let truth = episode_truth(&recording, &context.config.events, &context.config.labels);
+            let path = temporary_path(&format!("{seed}-{}", episode_name(spec)));
+            let written = File::create(&path)
+                .map_err(anyhow::Error::from)
+                .and_then(|file| {
+                    write_log(
+                        BufWriter::new(file),
+                        &recording.packets,
+                        WriteOptions::default(),
+                    )
+                })
+                .with_context(|| format!("writing {}", path.display()));
+            let mut frames = FrameComparer::new(&truth.frames, 0.0, context.config.labels.clone());
+            let labelled = written.and_then(|()| relabel(context, &path, &mut frames));
+            // Best effort, as for the game's recording.
+            let _ = std::fs::remove_file(&path);
+            Ok(check_episode(
+                spec.approach,
+                result.outcome,
+                &truth,
+                &recording.kicks,
+                &labelled?,
+                &frames,
+            ))
+        },
+        &|| {},
+    );
+    let checks = checks.into_iter().collect::<anyhow::Result<Vec<_>>>()?;
+    let names = cells
+        .iter()
+        .map(|c| {
+            format!(
+                "{} {} {}mm",
+                c.experiment.name(),
+                c.opponent.name(),
+                (c.d_t_m * 1000.0).round()
+            )
+        })
+        .collect();
+    Ok(ExperimentsReport::new(episodes, names, &checks))
 }

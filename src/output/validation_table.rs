@@ -1,9 +1,11 @@
 //! `validate`'s report as a table for the terminal, as markdown (`docs/validation.md`'s form)
-//! or as JSON (one object, the fields of [`ValidationReport`]).
+//! or as JSON (one object, the fields of [`ValidationReport`]), with the experiments' section
+//! after the game's when `--experiments` ran.
 
 use std::io::{self, Write};
 
 use crate::validation::ValidationReport;
+use crate::validation::experiments::ExperimentsReport;
 use crate::validation::matching::Confusion;
 
 /// The output formats of `validate`.
@@ -19,16 +21,22 @@ fn figure(value: Option<f64>) -> String {
     value.map_or_else(|| "n/a".to_owned(), |v| format!("{v:.3}"))
 }
 
-/// The figures with their counts and targets, one line each: (metric, value, counts, target).
-fn lines(r: &ValidationReport) -> Vec<(String, String, String, String)> {
-    let target = |metric: &str| {
-        r.targets
-            .iter()
-            .find(|t| t.metric == metric)
-            .map_or_else(String::new, |t| {
-                format!("≥ {:.2} {}", t.target, if t.met { "met" } else { "MISSED" })
-            })
-    };
+/// One line of figures: (metric, value, counts, target).
+type Line = (String, String, String, String);
+
+/// The target of `metric`, as the tables show it (empty without one).
+fn target(r: &ValidationReport, metric: &str) -> String {
+    r.targets
+        .iter()
+        .find(|t| t.metric == metric)
+        .map_or_else(String::new, |t| {
+            format!("≥ {:.2} {}", t.target, if t.met { "met" } else { "MISSED" })
+        })
+}
+
+/// The figures with their counts and targets, one line each.
+fn lines(r: &ValidationReport) -> Vec<Line> {
+    let target = |metric: &str| target(r, metric);
     let row = |name: &str, value: Option<f64>, counts: String| {
         (name.to_owned(), figure(value), counts, target(name))
     };
@@ -97,6 +105,122 @@ fn lines(r: &ValidationReport) -> Vec<(String, String, String, String)> {
     ]
 }
 
+/// The experiments' figures, one line each, as [`lines`].
+fn experiment_lines(r: &ValidationReport, e: &ExperimentsReport) -> Vec<Line> {
+    let row = |name: &str, value: Option<f64>, counts: String| {
+        let metric = format!("experiments.{name}");
+        (name.to_owned(), figure(value), counts, target(r, &metric))
+    };
+    let possessions = |c: &Confusion| format!("{} possessions", c.total());
+    vec![
+        row(
+            "p_frame_agreement",
+            e.p_frame_agreement,
+            format!("{} frames", e.frames_compared),
+        ),
+        row(
+            "a_frame_agreement",
+            e.a_frame_agreement,
+            format!("{} frames", e.frames_compared),
+        ),
+        row(
+            "maneuver_accuracy",
+            e.maneuver_accuracy,
+            possessions(&e.maneuver_confusion),
+        ),
+        row(
+            "maneuver_accuracy_kicked",
+            e.maneuver_accuracy_kicked,
+            possessions(&e.maneuver_confusion_kicked),
+        ),
+        row(
+            "sda_maneuver_accuracy",
+            e.sda_maneuver_accuracy,
+            possessions(&e.sda_maneuver_confusion),
+        ),
+        row(
+            "possession_precision",
+            e.possession_precision,
+            format!(
+                "{}/{}",
+                e.rho_possessions_matched, e.rho_possessions_labelled
+            ),
+        ),
+        row(
+            "possession_recall",
+            e.possession_recall,
+            format!("{}/{}", e.rho_possessions_matched, e.rho_possessions_true),
+        ),
+        row(
+            "pass_outcome_agreement",
+            e.pass_outcome_agreement,
+            format!("{} episodes", e.episodes_rho_fired),
+        ),
+        row(
+            "kick_found",
+            e.kick_found,
+            format!("{}/{}", e.successes_kick_found, e.successes_rho_fired),
+        ),
+    ]
+}
+
+fn write_lines(out: &mut dyn Write, lines: Vec<Line>, markdown: bool) -> io::Result<()> {
+    if markdown {
+        writeln!(out, "| metric | value | counts | target |")?;
+        writeln!(out, "|---|---|---|---|")?;
+        for (name, value, counts, target) in lines {
+            writeln!(out, "| `{name}` | {value} | {counts} | {target} |")?;
+        }
+    } else {
+        for (name, value, counts, target) in lines {
+            writeln!(out, "{name:<24}{value:>8}  {counts:<18}{target}")?;
+        }
+    }
+    Ok(())
+}
+
+fn write_experiments(
+    out: &mut dyn Write,
+    r: &ValidationReport,
+    e: &ExperimentsReport,
+    markdown: bool,
+) -> io::Result<()> {
+    writeln!(
+        out,
+        "\nExperiments: {} episodes ({} per cell and approach, {} cells × A-D, D-R, D-M, SDA), \
+         {} without a possession of ρ\n",
+        e.episodes,
+        e.episodes_per_cell,
+        e.cells.len(),
+        e.episodes_without_rho_possession
+    )?;
+    write_lines(out, experiment_lines(r, e), markdown)?;
+    write_confusion(
+        out,
+        "Experiments, forced approach: executed maneuver",
+        &e.maneuver_confusion,
+        markdown,
+    )?;
+    write_confusion(
+        out,
+        "Experiments, forced approach, possessions ending in a kick",
+        &e.maneuver_confusion_kicked,
+        markdown,
+    )?;
+    write_confusion(
+        out,
+        "Experiments, SDA: executed maneuver",
+        &e.sda_maneuver_confusion,
+        markdown,
+    )?;
+    write_confusion(
+        out,
+        "Experiments: judge's outcome against ρ's last detected kick",
+        &e.judge_confusion,
+        markdown,
+    )
+}
+
 fn write_confusion(
     out: &mut dyn Write,
     title: &str,
@@ -153,19 +277,8 @@ pub fn write_report(
         "validate: seed {}, {} simulated minutes, ssl-skills {}",
         r.seed, r.minutes, r.version
     );
-    if markdown {
-        writeln!(out, "{header}\n")?;
-        writeln!(out, "| metric | value | counts | target |")?;
-        writeln!(out, "|---|---|---|---|")?;
-        for (name, value, counts, target) in lines(r) {
-            writeln!(out, "| `{name}` | {value} | {counts} | {target} |")?;
-        }
-    } else {
-        writeln!(out, "{header}")?;
-        for (name, value, counts, target) in lines(r) {
-            writeln!(out, "{name:<24}{value:>8}  {counts:<18}{target}")?;
-        }
-    }
+    writeln!(out, "{header}{}", if markdown { "\n" } else { "" })?;
+    write_lines(out, lines(r), markdown)?;
     write_confusion(out, "Maneuver", &r.maneuver_confusion, markdown)?;
     write_confusion(
         out,
@@ -195,6 +308,9 @@ pub fn write_report(
         for line in off {
             writeln!(out, "{}{line}", if markdown { "- " } else { "  " })?;
         }
+    }
+    if let Some(e) = &r.experiments {
+        write_experiments(out, r, e, markdown)?;
     }
     writeln!(
         out,

@@ -11,7 +11,7 @@ use serde::Serialize;
 
 use super::judge::{Judge, Outcome};
 use super::params::SimParams;
-use super::physics::Simulator;
+use super::physics::{SimKick, Simulator};
 use super::scenario::{self, Approach, Cell, Layout};
 use super::vision::{Renderer, SimPacket, running_referee};
 use crate::executor::RobotCommand;
@@ -21,6 +21,12 @@ use crate::world::{Division, Frame, LiveFrames, SourceChoice, WorldConfig};
 /// model has its geometry and its filters have settled. 0.5: the ball and robot filters
 /// converge within a few frames; the geometry comes with the first packet.
 pub const WARMUP_S: f64 = 0.5;
+
+/// Time (s) a recorded episode goes on after the judge decided it, the robots still playing,
+/// so that a labeller reading the recording sees what became of the last kick: the events
+/// settle a reception within their `reception_window_s` (0.2 s) of the touch and an out at
+/// the crossing; 0.5 s is over twice the window. The result is the judge's, at its decision.
+pub const RECORD_TAIL_S: f64 = 0.5;
 
 /// Turns the simulator's packets into the frame the robots see.
 pub trait Perception {
@@ -131,11 +137,17 @@ pub struct Timed<D> {
     pub decision: D,
 }
 
-/// Everything an episode sent and decided, for `--record`.
+/// Everything an episode sent and decided, for `--record`, and what really happened, for
+/// `validate --experiments` to check the labels of the recording against.
 #[derive(Clone, Debug)]
 pub struct Recording<D> {
     pub packets: Vec<SimPacket>,
     pub decisions: Vec<Timed<D>>,
+    /// The true state at every frame whose packets were sent (simulated time, warm-up
+    /// included; the decisions' times are episode times, [`WARMUP_S`] less).
+    pub truth: Vec<Frame>,
+    /// Every kicker firing, in order.
+    pub kicks: Vec<SimKick>,
 }
 
 impl<D> Recording<D> {
@@ -143,6 +155,8 @@ impl<D> Recording<D> {
         Recording {
             packets: Vec::new(),
             decisions: Vec::new(),
+            truth: Vec::new(),
+            kicks: Vec::new(),
         }
     }
 }
@@ -156,7 +170,8 @@ pub fn mix(mut z: u64) -> u64 {
     z ^ (z >> 31)
 }
 
-/// Runs one episode. With `record`, also returns every packet and decision.
+/// Runs one episode. With `record`, also returns every packet and decision, and goes on for
+/// [`RECORD_TAIL_S`] after the decision.
 pub fn run_episode<P: Policy, V: Perception>(
     params: &SimParams,
     spec: &EpisodeSpec,
@@ -179,6 +194,7 @@ pub fn run_episode<P: Policy, V: Perception>(
     let mut commands = Vec::new();
     let mut decisions = Vec::new();
     let start_s = WARMUP_S;
+    let mut decided = None;
     loop {
         let truth = sim.truth_frame(&referee);
         packets.clear();
@@ -188,13 +204,19 @@ pub fn run_episode<P: Policy, V: Perception>(
         commands.clear();
         decisions.clear();
         if now_s >= 0.0 {
-            if let Some(outcome) = judge.observe(&truth) {
-                let result = EpisodeResult {
+            if decided.is_none()
+                && let Some(outcome) = judge.observe(&truth)
+            {
+                decided = Some(EpisodeResult {
                     spec: *spec,
                     outcome,
                     duration_s: now_s,
                     kicks: sim.stats().kicks,
-                };
+                });
+            }
+            if let Some(result) = decided
+                && (recording.is_none() || now_s >= result.duration_s + RECORD_TAIL_S)
+            {
                 return (result, recording);
             }
             if let Some(frame) = &seen {
@@ -207,7 +229,11 @@ pub fn run_episode<P: Policy, V: Perception>(
                 t_s: now_s,
                 decision: d.clone(),
             }));
+            rec.truth.push(truth);
         }
         sim.step_frame(&commands);
+        if let Some(rec) = &mut recording {
+            rec.kicks.extend_from_slice(sim.kicks());
+        }
     }
 }

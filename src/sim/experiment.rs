@@ -39,10 +39,12 @@ pub fn episode_specs(
     specs
 }
 
-/// Runs every spec (in parallel on the current rayon pool), calling `done` after each.
-pub fn run_all<F>(specs: &[EpisodeSpec], run: F, done: &(dyn Fn() + Sync)) -> Vec<EpisodeResult>
+/// Runs every spec (in parallel on the current rayon pool), calling `done` after each; the
+/// answers come back in spec order.
+pub fn run_all<T, F>(specs: &[EpisodeSpec], run: F, done: &(dyn Fn() + Sync)) -> Vec<T>
 where
-    F: Fn(&EpisodeSpec) -> EpisodeResult + Sync,
+    T: Send,
+    F: Fn(&EpisodeSpec) -> T + Sync,
 {
     specs
         .par_iter()

@@ -39,6 +39,23 @@ pub enum Outcome {
 }
 
 impl Outcome {
+    pub const ALL: [Outcome; 4] = [
+        Outcome::Success,
+        Outcome::Stolen,
+        Outcome::BallOut,
+        Outcome::Timeout,
+    ];
+
+    /// The name as serialised.
+    pub fn name(self) -> &'static str {
+        match self {
+            Outcome::Success => "success",
+            Outcome::Stolen => "stolen",
+            Outcome::BallOut => "ball-out",
+            Outcome::Timeout => "timeout",
+        }
+    }
+
     /// Whether this counts as a steal in the paper's sense (T's hold or the ball out).
     pub fn is_steal(self) -> bool {
         matches!(self, Outcome::Stolen | Outcome::BallOut)

@@ -82,6 +82,22 @@ impl Confusion {
         }
     }
 
+    /// Empty, with `rows` (the truth's classes) and `columns` (the labeller's, another set),
+    /// plus the unmatched column. Its [`Confusion::accuracy`] means nothing: no diagonal.
+    pub fn with_columns<'a>(
+        rows: impl IntoIterator<Item = &'a str>,
+        columns: impl IntoIterator<Item = &'a str>,
+    ) -> Self {
+        let rows: Vec<String> = rows.into_iter().map(str::to_owned).collect();
+        let mut columns: Vec<String> = columns.into_iter().map(str::to_owned).collect();
+        columns.push("unmatched".to_owned());
+        Confusion {
+            counts: vec![vec![0; columns.len()]; rows.len()],
+            rows,
+            columns,
+        }
+    }
+
     /// The four skills by both sides, plus the unmatched column.
     pub fn skills() -> Self {
         Confusion::new(Skill::ALL.iter().map(|s| s.code()))
@@ -90,7 +106,8 @@ impl Confusion {
     /// Counts one truth item of class `row`, found as class `column` (`None`: not found, the
     /// unmatched column).
     pub fn count(&mut self, row: usize, column: Option<usize>) {
-        let column = column.unwrap_or(self.rows.len());
+        // The unmatched column is the last.
+        let column = column.unwrap_or(self.columns.len() - 1);
         self.counts[row][column] += 1;
     }
 
@@ -203,5 +220,16 @@ mod tests {
         assert_eq!(c.counts[3], vec![0, 0, 0, 1, 0]);
         assert_eq!(c.accuracy(), Some(0.5));
         assert_eq!(Confusion::skills().accuracy(), None);
+    }
+
+    #[test]
+    fn a_confusion_with_other_columns_counts_the_unfound_in_its_last_column() {
+        // Two rows, three columns and the unmatched one.
+        let mut c = Confusion::with_columns(["a", "b"], ["x", "y", "z"]);
+        assert_eq!(c.columns, vec!["x", "y", "z", "unmatched"]);
+        c.count(0, Some(2));
+        c.count(1, None);
+        assert_eq!(c.counts, vec![vec![0, 0, 1, 0], vec![0, 0, 0, 1]]);
+        assert_eq!(c.total(), 2);
     }
 }

@@ -8,6 +8,7 @@
 //! Every figure is a share of the truth's items (recall-like) or of the labeller's
 //! (precision); see `docs/validation.md` for the definitions and the targets (issue #15).
 
+pub mod experiments;
 pub mod matching;
 pub mod table1;
 
@@ -161,6 +162,31 @@ pub struct ValidationReport {
     pub table1: Vec<table1::Cell>,
     pub targets: Vec<TargetCheck>,
     pub all_targets_met: bool,
+    /// `--experiments`: the EXP1 / EXP2 episodes (absent without it).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub experiments: Option<experiments::ExperimentsReport>,
+}
+
+impl ValidationReport {
+    /// Adds the episodes' figures and their targets ([`experiments::TARGETS`]).
+    pub fn add_experiments(&mut self, report: experiments::ExperimentsReport) {
+        self.targets.extend(
+            experiments::TARGETS
+                .iter()
+                .map(|&(metric, target, figure)| check(metric, target, figure(&report))),
+        );
+        self.all_targets_met = self.targets.iter().all(|t| t.met);
+        self.experiments = Some(report);
+    }
+}
+
+fn check(metric: &'static str, target: f64, value: Option<f64>) -> TargetCheck {
+    TargetCheck {
+        metric,
+        value,
+        target,
+        met: value.is_some_and(|v| v >= target),
+    }
 }
 
 /// A figure of the report that has a target.
@@ -380,18 +406,11 @@ pub fn compare(
         table1,
         targets: Vec::new(),
         all_targets_met: false,
+        experiments: None,
     };
     report.targets = TARGETS
         .iter()
-        .map(|&(metric, target, figure)| {
-            let value = figure(&report);
-            TargetCheck {
-                metric,
-                value,
-                target,
-                met: value.is_some_and(|v| v >= target),
-            }
-        })
+        .map(|&(metric, target, figure)| check(metric, target, figure(&report)))
         .collect();
     report.all_targets_met = report.targets.iter().all(|t| t.met);
     report

@@ -442,7 +442,7 @@ impl TruthRecorder {
                 && possession.end == crate::events::PossessionEnd::Kick
                 && (k.t_s - possession.t_end_s).abs() <= KICK_MATCH_S
         });
-        let skill = executed_skill(&during, self.labels.standoff_min_s);
+        let skill = executed_skill_of(&during, self.labels.standoff_min_s);
         TruePossession {
             possession,
             skill,
@@ -473,7 +473,7 @@ impl TruthRecorder {
 }
 
 /// A tick's slack (s) when matching times to decisions: one 60 Hz frame and a bit.
-const TICK_SLACK_S: f64 = 0.02;
+pub(crate) const TICK_SLACK_S: f64 = 0.02;
 /// Most time (s) between two ticks of one continuous SDA stint: two 60 Hz frames.
 const STINT_GAP_S: f64 = 0.035;
 /// A true kick ends the possession whose end lies within this (s) of it: the events' kick
@@ -482,18 +482,15 @@ const KICK_MATCH_S: f64 = 0.1;
 
 /// What the robot ran at one tick, as far as the executed maneuver goes.
 #[derive(Clone, Copy, Debug, PartialEq)]
-enum Ran {
+pub enum Ran {
     Skill(Skill),
     /// The paper's opponents' *Clear ball* or *Drive to ball*.
     Behaviour,
 }
 
-/// The approach skill that ran last for at least `min_s` (a shorter stint moves the robot too
-/// little for any maneuver to show): the one that delivered the kick or lost the ball, as the
-/// paper credits a pass to the skill that made it (§4.1). K when only K (or only short
-/// stints) ran; `None` when nothing ran, or when the last such stint was a presser's
-/// behaviour, not a skill.
-fn executed_skill(decisions: &[&GameDecision], min_s: f64) -> Option<Skill> {
+/// [`executed_skill`] of free play's decisions: the SDA's skills, and the pressers'
+/// behaviours; other behaviours (get open, mark, keep) play no ball and are left out.
+fn executed_skill_of(decisions: &[&GameDecision], min_s: f64) -> Option<Skill> {
     let ticks: Vec<(Ran, f64)> = decisions
         .iter()
         .filter_map(|d| match d.behaviour {
@@ -502,6 +499,17 @@ fn executed_skill(decisions: &[&GameDecision], min_s: f64) -> Option<Skill> {
             _ => None,
         })
         .collect();
+    executed_skill(&ticks, min_s)
+}
+
+/// The executed maneuver of a possession from what its robot ran at each tick (time order,
+/// the ticks from the possession's start as the labeller evaluates it to its end): the
+/// approach skill that ran last for at least `min_s` (a shorter stint moves the robot too
+/// little for any maneuver to show): the one that delivered the kick or lost the ball, as the
+/// paper credits a pass to the skill that made it (§4.1). K when only K (or only short
+/// stints) ran; `None` when nothing ran, or when the last such stint was a presser's
+/// behaviour, not a skill. Free play's truth and `validate --experiments`' both use it.
+pub fn executed_skill(ticks: &[(Ran, f64)], min_s: f64) -> Option<Skill> {
     // Stints: runs of ticks of one skill or behaviour.
     let last = ticks
         .chunk_by(|a, b| a.0 == b.0)
@@ -691,7 +699,7 @@ mod tests {
 
     fn executed(parts: &[Vec<GameDecision>]) -> Option<Skill> {
         let all: Vec<&GameDecision> = parts.iter().flatten().collect();
-        executed_skill(&all, LabelConfig::default().standoff_min_s)
+        executed_skill_of(&all, LabelConfig::default().standoff_min_s)
     }
 
     #[test]
