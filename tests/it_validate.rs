@@ -236,6 +236,7 @@ fn validate_with_experiments_adds_the_episodes_and_their_counts_add_up() {
         "p_frame_agreement",
         "a_frame_agreement",
         "maneuver_accuracy",
+        "pass_reached_agreement",
         "pass_outcome_agreement",
         "possession_precision",
         "possession_recall",

@@ -152,6 +152,11 @@ fn experiment_lines(r: &ValidationReport, e: &ExperimentsReport) -> Vec<Line> {
             format!("{}/{}", e.rho_possessions_matched, e.rho_possessions_true),
         ),
         row(
+            "pass_reached_agreement",
+            e.pass_reached_agreement,
+            format!("{} episodes", e.episodes_rho_fired),
+        ),
+        row(
             "pass_outcome_agreement",
             e.pass_outcome_agreement,
             format!("{} episodes", e.episodes_rho_fired),

@@ -20,9 +20,14 @@
 //!   skill, or K when ρ was aligned and kicked at once;
 //! - *P and A per frame*: ρ's P and A toward ρ₂ on the true frame of each of its ticks.
 //!
-//! **The pass against the judge**: the judge's outcome (success: the ball reached ρ₂) against
-//! the outcome the detector gave ρ's last kick, over the episodes in which ρ's kicker fired;
-//! they agree when the judge's success and a pass *completed to ρ₂* go together.
+//! **The pass against the judge**: the judge's outcome against what the detector made of ρ's
+//! last kick, over the episodes in which ρ's kicker fired. The judge's success is the ball
+//! *reaching* ρ₂ (within a robot and a ball radius, +10 mm), controlled or not; the events'
+//! kick `receiver` is the robot that controlled the ball after it or, when none did, the first
+//! that touched it. So `pass_reached_agreement` (the target) pairs the judge's success with
+//! "ρ₂ is the last kick's receiver", the same definition on both sides;
+//! `pass_outcome_agreement` pairs it with "completed to ρ₂", which also asks that ρ₂
+//! controlled the ball (the events' outcome), stricter than the judge.
 
 use serde::Serialize;
 
@@ -260,8 +265,10 @@ pub struct ExperimentsReport {
     pub judge_confusion: Confusion,
     /// Episodes in which ρ's kicker fired.
     pub episodes_rho_fired: u64,
-    /// Of those, the share where the judge's success and a detected pass completed to ρ₂ go
-    /// together.
+    /// Of those, the share where the judge's success and ρ₂ as the receiver of ρ's last
+    /// detected kick go together.
+    pub pass_reached_agreement: Option<f64>,
+    /// The same with a pass completed to ρ₂ (ρ₂ controlled it) instead.
     pub pass_outcome_agreement: Option<f64>,
     /// Successes in which ρ's kicker fired, and those in which a kick of ρ was detected.
     pub successes_rho_fired: u64,
@@ -282,7 +289,8 @@ impl ExperimentsReport {
             Outcome::ALL.map(Outcome::name),
             super::OUTCOMES.map(KickOutcome::name),
         );
-        let (mut fired, mut agree, mut successes_fired, mut found) = (0, 0, 0, 0);
+        let (mut fired, mut reached, mut agree) = (0, 0, 0);
+        let (mut successes_fired, mut found) = (0, 0);
         let (mut compared, mut threat, mut aligned) = (0, 0, 0);
         for c in checks {
             for &(truth, label, kicked) in &c.maneuvers {
@@ -302,8 +310,11 @@ impl ExperimentsReport {
             judge.count(row, c.last_kick.map(|(o, _)| super::outcome_index(o)));
             if c.rho_fired {
                 fired += 1;
+                let success = c.outcome == Outcome::Success;
+                let to_rho2 = c.last_kick.is_some_and(|(_, to_rho2)| to_rho2);
+                reached += u64::from(success == to_rho2);
                 let completed = c.last_kick == Some((KickOutcome::Completed, true));
-                agree += u64::from((c.outcome == Outcome::Success) == completed);
+                agree += u64::from(success == completed);
                 if c.outcome == Outcome::Success {
                     successes_fired += 1;
                     found += u64::from(c.last_kick.is_some());
@@ -337,6 +348,7 @@ impl ExperimentsReport {
             sda_maneuver_confusion: sda,
             judge_confusion: judge,
             episodes_rho_fired: fired,
+            pass_reached_agreement: ratio(reached, fired),
             pass_outcome_agreement: ratio(agree, fired),
             successes_rho_fired: successes_fired,
             successes_kick_found: found,
@@ -352,8 +364,8 @@ impl ExperimentsReport {
 type Figure = fn(&ExperimentsReport) -> Option<f64>;
 
 /// The targets (#15) as they apply to the episodes: the maneuver (of the forced
-/// approaches, whose truth is exact) ≥ 0.90, the pass against the judge ≥ 0.98 (the pass
-/// outcome's target), P and A per frame ≥ 0.98.
+/// approaches, whose truth is exact) ≥ 0.90, the pass against the judge (reached ρ₂, the
+/// judge's definition) ≥ 0.98 (the pass outcome's target), P and A per frame ≥ 0.98.
 pub const TARGETS: [(&str, f64, Figure); 4] = [
     ("experiments.p_frame_agreement", 0.98, |r| {
         r.p_frame_agreement
@@ -364,8 +376,8 @@ pub const TARGETS: [(&str, f64, Figure); 4] = [
     ("experiments.maneuver_accuracy", 0.90, |r| {
         r.maneuver_accuracy
     }),
-    ("experiments.pass_outcome_agreement", 0.98, |r| {
-        r.pass_outcome_agreement
+    ("experiments.pass_reached_agreement", 0.98, |r| {
+        r.pass_reached_agreement
     }),
 ];
 
@@ -562,9 +574,24 @@ mod tests {
             },
             &frames,
         );
-        let r = ExperimentsReport::new(1, vec!["c".into()], &[e1, e2, e3, e4]);
-        assert_eq!(r.episodes, 4);
-        assert_eq!(r.episodes_without_rho_possession, 1);
+        // Episode 5, D-R forced, no label: the pass reached ρ₂ too fast to control; it
+        // bounced off (receiver ρ₂, the first to touch it) and the recording ended with it
+        // rolling (stopped).
+        let e5 = check_episode(
+            Approach::DribblingRotate,
+            Outcome::Success,
+            &truth(&[]),
+            &fired(),
+            &Labelled {
+                kicks: vec![kick(1.2, KickOutcome::Stopped, Some(RHO2))],
+                labels: Vec::new(),
+                offset_s: 0.0,
+            },
+            &frames,
+        );
+        let r = ExperimentsReport::new(1, vec!["c".into()], &[e1, e2, e3, e4, e5]);
+        assert_eq!(r.episodes, 5);
+        assert_eq!(r.episodes_without_rho_possession, 2);
         assert_eq!(
             (
                 r.rho_possessions_true,
@@ -584,16 +611,19 @@ mod tests {
         // SDA: one D-R, unmatched.
         assert_eq!(r.sda_maneuver_confusion.counts[2], vec![0, 0, 0, 0, 1]);
         assert_eq!(r.sda_maneuver_accuracy, Some(0.0));
-        // Judge: success / completed, stolen / completed, timeout / none, ball-out / out.
+        // Judge: success / completed, stolen / completed, timeout / none, ball-out / out,
+        // success / stopped.
         let j = &r.judge_confusion;
-        assert_eq!(j.total(), 4);
+        assert_eq!(j.total(), 5);
         assert_eq!(j.columns.len(), 11);
         assert_eq!((j.counts[0][0], j.counts[1][0], j.counts[2][2]), (1, 1, 1));
-        assert_eq!(j.counts[3][10], 1);
-        // Fired in 3; agree in episodes 1 and 4, not 2.
-        assert_eq!(r.episodes_rho_fired, 3);
-        assert_eq!(r.pass_outcome_agreement, Some(2.0 / 3.0));
-        assert_eq!((r.successes_rho_fired, r.successes_kick_found), (1, 1));
+        assert_eq!((j.counts[3][10], j.counts[0][3]), (1, 1));
+        // Fired in 4. Reached ρ₂: agree in 1, 4 and 5, not 2 (ρ₂ the receiver, no success).
+        // Completed: agree in 1 and 4 only (5's pass was not controlled).
+        assert_eq!(r.episodes_rho_fired, 4);
+        assert_eq!(r.pass_reached_agreement, Some(0.75));
+        assert_eq!(r.pass_outcome_agreement, Some(0.5));
+        assert_eq!((r.successes_rho_fired, r.successes_kick_found), (2, 2));
         assert_eq!(r.p_frame_agreement, None);
     }
 }
