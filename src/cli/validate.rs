@@ -176,6 +176,7 @@ fn experiments(context: &Context, episodes: u32, seed: u64) -> anyhow::Result<Ex
             // Best effort, as for the game's recording.
             let _ = std::fs::remove_file(&path);
             Ok(check_episode(
+                spec.cell.experiment,
                 spec.approach,
                 result.outcome,
                 &truth,

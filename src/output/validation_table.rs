@@ -206,6 +206,18 @@ fn write_experiments(
         &e.maneuver_confusion,
         markdown,
     )?;
+    for m in &e.maneuver_by_experiment {
+        write_confusion(
+            out,
+            &format!(
+                "Experiments, forced approach, {} only ({})",
+                m.experiment.name(),
+                figure(m.maneuver_accuracy)
+            ),
+            &m.maneuver_confusion,
+            markdown,
+        )?;
+    }
     write_confusion(
         out,
         "Experiments, forced approach, possessions ending in a kick",

@@ -45,7 +45,7 @@ use crate::sim::game::truth::{
 use crate::sim::judge::Outcome;
 use crate::sim::physics::SimKick;
 use crate::sim::policy::RobotDecision;
-use crate::sim::scenario::{Approach, RHO, RHO2};
+use crate::sim::scenario::{Approach, Experiment, RHO, RHO2};
 
 /// What really happened in one episode (see the module documentation).
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -154,6 +154,7 @@ fn rho_possessions(
 /// One episode checked: what [`ExperimentsReport`] sums.
 #[derive(Clone, Debug, PartialEq)]
 pub struct EpisodeCheck {
+    pub experiment: Experiment,
     pub approach: Approach,
     pub outcome: Outcome,
     /// Per true ρ possession with an executed skill: (that skill, the matched label's
@@ -174,6 +175,7 @@ pub struct EpisodeCheck {
 /// Checks one episode's labels (`labelled`, with `frames` the finished comparer of its
 /// perceived frames against `truth.frames`) against its truth.
 pub fn check_episode(
+    experiment: Experiment,
     approach: Approach,
     outcome: Outcome,
     truth: &EpisodeTruth,
@@ -221,6 +223,7 @@ pub fn check_episode(
         .max_by(|a, b| a.t_s.total_cmp(&b.t_s))
         .map(|k| (k.outcome, k.receiver == Some(RHO2)));
     EpisodeCheck {
+        experiment,
         approach,
         outcome,
         maneuvers,
@@ -254,6 +257,9 @@ pub struct ExperimentsReport {
     /// columns the matched label's maneuver; unmatched count as wrong.
     pub maneuver_accuracy: Option<f64>,
     pub maneuver_confusion: Confusion,
+    /// The same by experiment (EXP1: ρ starts behind the ball facing ρ₂; EXP2: the ball on
+    /// its dribbler, facing away).
+    pub maneuver_by_experiment: Vec<ExperimentManeuvers>,
     /// The same over the possessions that ended in a kick.
     pub maneuver_accuracy_kicked: Option<f64>,
     pub maneuver_confusion_kicked: Confusion,
@@ -279,9 +285,18 @@ pub struct ExperimentsReport {
     pub a_frame_agreement: Option<f64>,
 }
 
+/// The forced approaches' maneuvers of one experiment.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ExperimentManeuvers {
+    pub experiment: Experiment,
+    pub maneuver_accuracy: Option<f64>,
+    pub maneuver_confusion: Confusion,
+}
+
 impl ExperimentsReport {
     /// Sums the checked episodes.
     pub fn new(episodes_per_cell: u32, cells: Vec<String>, checks: &[EpisodeCheck]) -> Self {
+        let mut by_experiment: Vec<(Experiment, Confusion)> = Vec::new();
         let mut maneuver = Confusion::skills();
         let mut maneuver_kicked = Confusion::skills();
         let mut sda = Confusion::skills();
@@ -298,6 +313,14 @@ impl ExperimentsReport {
                     sda.push(truth, label);
                 } else {
                     maneuver.push(truth, label);
+                    let at = match by_experiment.iter().position(|(e, _)| *e == c.experiment) {
+                        Some(at) => at,
+                        None => {
+                            by_experiment.push((c.experiment, Confusion::skills()));
+                            by_experiment.len() - 1
+                        }
+                    };
+                    by_experiment[at].1.push(truth, label);
                     if kicked {
                         maneuver_kicked.push(truth, label);
                     }
@@ -342,6 +365,14 @@ impl ExperimentsReport {
             possession_recall: ratio(matched_n, true_n),
             maneuver_accuracy: maneuver.accuracy(),
             maneuver_confusion: maneuver,
+            maneuver_by_experiment: by_experiment
+                .into_iter()
+                .map(|(experiment, c)| ExperimentManeuvers {
+                    experiment,
+                    maneuver_accuracy: c.accuracy(),
+                    maneuver_confusion: c,
+                })
+                .collect(),
             maneuver_accuracy_kicked: maneuver_kicked.accuracy(),
             maneuver_confusion_kicked: maneuver_kicked,
             sda_maneuver_accuracy: sda.accuracy(),
@@ -501,6 +532,7 @@ mod tests {
         // runs 0.5 s behind. The first is found as D-M, the second as D-R; a spurious label
         // of ρ and one of T (not counted). The pass reached ρ₂ and was detected completed.
         let e1 = check_episode(
+            Experiment::Exp1,
             Approach::DribblingMove,
             Outcome::Success,
             &truth(&[(1.0, 2.0, Skill::DribblingMove), (3.0, 3.2, Skill::Kick)]),
@@ -533,6 +565,7 @@ mod tests {
         // Episode 2, A-D forced: found as D-R; stolen, but the detector called ρ's pass
         // completed to ρ₂: the judge and the label disagree.
         let e2 = check_episode(
+            Experiment::Exp2,
             Approach::AlignNonDribbling,
             Outcome::Stolen,
             &truth(&[(1.0, 1.2, Skill::AlignNonDribbling)]),
@@ -549,6 +582,7 @@ mod tests {
         );
         // Episode 3, the SDA: ρ never had the ball, never fired; a timeout.
         let e3 = check_episode(
+            Experiment::Exp1,
             Approach::Sda,
             Outcome::Timeout,
             &truth(&[]),
@@ -563,6 +597,7 @@ mod tests {
         // Episode 4, the SDA: D-R, unmatched (its label ends 0.3 s late); the pass went out
         // and the detector says so.
         let e4 = check_episode(
+            Experiment::Exp2,
             Approach::Sda,
             Outcome::BallOut,
             &truth(&[(1.0, 2.0, Skill::DribblingRotate)]),
@@ -578,6 +613,7 @@ mod tests {
         // bounced off (receiver ρ₂, the first to touch it) and the recording ended with it
         // rolling (stopped).
         let e5 = check_episode(
+            Experiment::Exp1,
             Approach::DribblingRotate,
             Outcome::Success,
             &truth(&[]),
@@ -608,6 +644,25 @@ mod tests {
         assert_eq!(r.maneuver_confusion.counts[1], vec![0, 0, 1, 0, 0]);
         assert_eq!(r.maneuver_confusion.counts[3], vec![0, 0, 0, 1, 0]);
         assert_eq!(r.maneuver_confusion_kicked.total(), 3);
+        // By experiment: EXP1 (episode 1) 1 of 2, EXP2 (episode 2) 0 of 1.
+        let by: Vec<_> = r
+            .maneuver_by_experiment
+            .iter()
+            .map(|m| {
+                (
+                    m.experiment,
+                    m.maneuver_confusion.total(),
+                    m.maneuver_accuracy,
+                )
+            })
+            .collect();
+        assert_eq!(
+            by,
+            vec![
+                (Experiment::Exp1, 2, Some(0.5)),
+                (Experiment::Exp2, 1, Some(0.0))
+            ]
+        );
         // SDA: one D-R, unmatched.
         assert_eq!(r.sda_maneuver_confusion.counts[2], vec![0, 0, 0, 0, 1]);
         assert_eq!(r.sda_maneuver_accuracy, Some(0.0));
