@@ -77,7 +77,9 @@ pub(super) struct SimulateArgs {
     /// `/ssl_skills/decisions` for a `.mcap` name). Experiments: write every episode to DIR:
     /// `<episode>.log` (the rendered vision and referee as an
     /// SSL log, readable by every other subcommand), `<episode>.decisions.csv` (the executor's
-    /// choice per robot per frame) and `episodes.csv` (each episode's outcome).
+    /// choice per robot per frame) and `episodes.csv` (each episode's outcome). A recorded
+    /// episode goes on 0.5 s after the judge's decision, so the log shows what became of the
+    /// last kick; the outcome is the judge's.
     #[arg(long, value_name = "DIR|FILE")]
     record: Option<PathBuf>,
     /// Worker threads (default: one per core). Results do not depend on it.
