@@ -77,7 +77,9 @@ pub(super) struct SimulateArgs {
     /// `/ssl_skills/decisions` for a `.mcap` name). Experiments: write every episode to DIR:
     /// `<episode>.log` (the rendered vision and referee as an
     /// SSL log, readable by every other subcommand), `<episode>.decisions.csv` (the executor's
-    /// choice per robot per frame) and `episodes.csv` (each episode's outcome).
+    /// choice per robot per frame) and `episodes.csv` (each episode's outcome). A recorded
+    /// episode goes on 0.5 s after the judge's decision, so the log shows what became of the
+    /// last kick; the outcome is the judge's.
     #[arg(long, value_name = "DIR|FILE")]
     record: Option<PathBuf>,
     /// Worker threads (default: one per core). Results do not depend on it.
@@ -149,6 +151,15 @@ impl OpponentArg {
     }
 }
 
+/// The experiments' executor: it decides with the configured labeller thresholds (P, A, E,
+/// δ).
+pub(super) fn experiment_executor(context: &Context) -> ExecutorParams {
+    ExecutorParams {
+        labels: context.config.labels.clone(),
+        ..ExecutorParams::default()
+    }
+}
+
 /// One episode with the CLI's perception.
 pub fn run_one(
     params: &SimParams,
@@ -167,7 +178,7 @@ pub fn run_one(
 }
 
 /// The file stem of an episode's recording.
-fn episode_name(spec: &EpisodeSpec) -> String {
+pub(super) fn episode_name(spec: &EpisodeSpec) -> String {
     format!(
         "{}_{}_{}mm_{}_{:04}",
         spec.cell.experiment.name().to_ascii_lowercase(),
@@ -288,11 +299,7 @@ pub(super) fn run(context: &Context, args: &SimulateArgs) -> anyhow::Result<Outc
         fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     }
     let params = context.config.sim.clone();
-    // The executor decides with the configured labeller thresholds (P, A, E, δ).
-    let executor = ExecutorParams {
-        labels: context.config.labels.clone(),
-        ..ExecutorParams::default()
-    };
+    let executor = experiment_executor(context);
     let specs = episode_specs(&cells, &approaches, args.episodes, args.seed);
     let bar = progress_bar(context.progress_visible, specs.len() as u64);
     if let Some(external) = &external {
