@@ -76,6 +76,7 @@ fn frame(seed: u64, marker: bool) -> Frame {
             pos: ball,
             vel: Vector2::zeros(),
             height_m: None,
+            apex_m: None,
             visible: true,
         }),
         robots,

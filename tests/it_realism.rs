@@ -159,7 +159,6 @@ fn vision_kicks_on_realism_11v11() {
 }
 
 #[test]
-#[ignore = "measured 9 of 11 chips flagged against target 0.9: the two missed chips (491.3 s, 507.7 s) are seen by one camera only, whose flight fit does not know v_z to 0.3 m/s within the 0.3 s after the kick (docs/world.md)"]
 fn vision_chips_on_realism_11v11() {
     check_chips(&scores(SourceChoice::Vision));
 }

@@ -182,6 +182,7 @@ mod tests {
             pos: Vector2::new(0.1115, 0.0),
             vel: Vector2::zeros(),
             height_m,
+            apex_m: None,
             visible: true,
         };
         let found = |height_m| {

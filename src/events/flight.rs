@@ -83,8 +83,13 @@ impl Flight {
         config: &EventConfig,
     ) -> FlightStep {
         let t = frame.t_s;
-        if let Some(height) = frame.ball.and_then(|b| b.height_m) {
-            let chipped = self.kick.chipped.unwrap_or(false) || height > config.chip_height_m;
+        // The flight's apex counts as soon as the source knows it: the vision path may
+        // recognise a chip seen by one camera only after the ball has passed its apex.
+        if let Some(ball) = frame.ball
+            && let Some(height) = ball.height_m
+        {
+            let highest = ball.apex_m.map_or(height, |apex| apex.max(height));
+            let chipped = self.kick.chipped.unwrap_or(false) || highest > config.chip_height_m;
             self.kick.chipped = Some(chipped);
         }
         if let Some(undecided) = &mut self.undecided {
@@ -345,22 +350,25 @@ mod tests {
 
     #[test]
     fn chips_are_told_from_flat_kicks_where_the_height_is_known() {
-        // The same kick three times: no height (vision), flat (z = 0), and a chip that rises
-        // to 0.3 m.
-        for (height, want) in [
-            (None, None),
-            (Some(0.0), Some(false)),
-            (Some(0.3), Some(true)),
+        // The same kick four times: no height (vision without camera positions), flat
+        // (z = 0), a chip that rises to 0.3 m, and a chip recognised on its way down (seen at
+        // 0.1 m with its flight's fitted apex at 0.25 m).
+        for (height, apex, want) in [
+            (None, None, None),
+            (Some(0.0), None, Some(false)),
+            (Some(0.3), None, Some(true)),
+            (Some(0.1), Some(0.25), Some(true)),
         ] {
             let events = run(1.2, |t| {
                 let mut f = frame(t, kicked_ball(t), vec![robot(A, 0.0, 0.0, 0.0)], true);
                 if let Some(ball) = f.ball.as_mut() {
-                    ball.height_m =
-                        height.map(|h: f64| if (0.6..0.9).contains(&t) { h } else { 0.0 });
+                    let flying = (0.6..0.9).contains(&t);
+                    ball.height_m = height.map(|h: f64| if flying { h } else { 0.0 });
+                    ball.apex_m = apex.filter(|_| flying);
                 }
                 f
             });
-            assert_eq!(kicks(&events)[0].chipped, want, "{height:?}");
+            assert_eq!(kicks(&events)[0].chipped, want, "{height:?} {apex:?}");
         }
     }
 

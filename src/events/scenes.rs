@@ -45,6 +45,7 @@ pub fn frame(t: f64, ball: (f64, f64, f64, f64), robots: Vec<RobotState>, runnin
             pos: Vector2::new(ball.0, ball.1),
             vel: Vector2::new(ball.2, ball.3),
             height_m: None,
+            apex_m: None,
             visible: true,
         }),
         robots,

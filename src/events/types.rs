@@ -109,8 +109,9 @@ pub struct Kick {
     pub t_end_s: f64,
     /// Where the ball was then.
     pub end_pos: Vector2<f64>,
-    /// Whether the kick was a chip (the ball rose above [`super::EventConfig::chip_height_m`]),
-    /// when the source knows the ball's height; `None` when it does not.
+    /// Whether the kick was a chip (the ball rose above [`super::EventConfig::chip_height_m`]:
+    /// its height, or its flight's fitted apex, while the path was open), when the source
+    /// knows the ball's height; `None` when it does not.
     pub chipped: Option<bool>,
 }
 

@@ -54,6 +54,7 @@ pub fn frame(ball: Vector2<f64>, mut robots: Vec<RobotState>) -> Frame {
             pos: ball,
             vel: Vector2::zeros(),
             height_m: None,
+            apex_m: None,
             visible: true,
         }),
         robots,

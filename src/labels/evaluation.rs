@@ -373,6 +373,7 @@ mod tests {
                 pos: Vector2::new(0.11, 0.0),
                 vel: Vector2::zeros(),
                 height_m: None,
+                apex_m: None,
                 visible: true,
             }),
             robots,

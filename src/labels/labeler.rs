@@ -587,6 +587,7 @@ mod between_frames {
                 pos: Vector2::new(0.1115, 0.0),
                 vel: Vector2::zeros(),
                 height_m: None,
+                apex_m: None,
                 visible: true,
             }),
             robots: vec![RobotState {

@@ -306,6 +306,7 @@ mod tests {
                 pos: Vector2::new(0.5, -0.25),
                 vel: Vector2::new(1.0, 0.0),
                 height_m: None,
+                apex_m: None,
                 visible: true,
             }),
             robots: vec![RobotState {

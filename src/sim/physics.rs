@@ -459,6 +459,7 @@ impl Simulator {
                 pos,
                 vel,
                 height_m: Some(0.0),
+                apex_m: None,
                 visible: true,
             }),
             robots,

@@ -611,6 +611,7 @@ mod tests {
                 pos: Vector2::new(0.1, 0.0),
                 vel: Vector2::zeros(),
                 height_m: None,
+                apex_m: None,
                 visible: true,
             }),
             robots: vec![

@@ -49,6 +49,11 @@ pub struct BallState {
     pub vel: Vector2<f64>,
     /// Height above the ground (m), where the source knows it.
     pub height_m: Option<f64>,
+    /// The highest point (m) of the flight (hop) the ball is in, where the source estimates
+    /// one: the vision path's chip fit, which may recognise a flight seen by one camera only
+    /// after the ball has passed its apex. `None` on the ground and where unknown (trackers
+    /// send the height only).
+    pub apex_m: Option<f64>,
     /// Whether the ball was measured at (or just before) this frame; `false` when predicted.
     pub visible: bool,
 }

@@ -337,6 +337,7 @@ fn convert(frame: &proto::TrackedFrame, t: f64) -> Sample {
             pos,
             vel,
             height_m: z,
+            apex_m: None,
             visible: ball.visibility.is_none_or(|v| v > 0.0),
         })
     });

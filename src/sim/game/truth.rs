@@ -564,6 +564,7 @@ mod tests {
                 pos: Vector2::new(x, 0.0),
                 vel: Vector2::new(v, 0.0),
                 height_m: Some(0.0),
+                apex_m: None,
                 visible: true,
             }),
             robots: vec![robot(Y1, y1_x), robot(B1, 0.0), robot(B2, 2.0)],

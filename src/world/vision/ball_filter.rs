@@ -635,11 +635,17 @@ impl BallFilter {
         let visible = since_seen <= self.config.visible_within_s;
         let ground = self.heights_known.then_some(0.0);
         let (pos, vel) = match self.chip.state_at(t, &self.chip_model) {
-            Some(FlightState::Flying { pos, vel, height_m }) => {
+            Some(FlightState::Flying {
+                pos,
+                vel,
+                height_m,
+                apex_m,
+            }) => {
                 return Some(BallState {
                     pos,
                     vel,
                     height_m: Some(height_m),
+                    apex_m: Some(apex_m),
                     visible,
                 });
             }
@@ -664,6 +670,7 @@ impl BallFilter {
             pos,
             vel,
             height_m: ground,
+            apex_m: None,
             visible,
         })
     }

@@ -133,6 +133,26 @@ pub struct FlightFit {
     /// Standard deviation (m/s) of the fitted vertical speed, from the normal equations
     /// with the detection σ (or the RMS residual, when larger).
     pub vz_sigma_mps: f64,
+    /// The fitted kick time of a flight from a kick (hop 0): detections before it are the
+    /// ball lying at the kick point.
+    pub kick_t: Option<f64>,
+}
+
+impl FlightFit {
+    /// Where the fitted model puts the detection `p`: the flight's projection for its camera,
+    /// or, before the kick, the kick point on the ground.
+    pub fn predict(&self, p: &Projected) -> Vector2<f64> {
+        match self.kick_t {
+            Some(kick) if p.t < kick => self.hop.at(kick).0,
+            _ => self.hop.project(p.t, &p.camera),
+        }
+    }
+
+    /// Whether the flight may be a chip: rising above [`CHIP_APEX_M`] and explaining the
+    /// detections within the gate; [`ChipTracker`] then decides over the whole first flight.
+    fn possible_chip(&self) -> bool {
+        self.hop.vz > 0.0 && self.hop.apex_m() > CHIP_APEX_M && self.rms_m <= FLIGHT_GATE_M / 2.0
+    }
 }
 
 /// The ball's height (m, one σ) at the kick: it lies on the ground (its lowest point at 0,
@@ -145,7 +165,10 @@ pub const KICK_HEIGHT_SIGMA_M: f64 = 0.01;
 /// [`KICK_TIME_STEP_S`]: the first detection of the kicked ball comes up to three camera
 /// frames after the kick (the flat filter takes the first ones near the kicker in its wide
 /// near-robot gate) or one frame before it (the candidate began with the last detection of
-/// the ball arriving at the kicker).
+/// the ball arriving at the kicker). Detections before the kick time are the ball lying at
+/// the kick point (on the ground, no parallax), in the flight model and the ground model
+/// alike: fitted as part of the flight, the detection of a ball resting in the dribbler
+/// 15 ms before a chip had put its apex at 1.2 m instead of 0.73 m.
 pub const KICK_TIME_RANGE_S: (f64, f64) = (-0.05, 0.017);
 /// See [`KICK_TIME_RANGE_S`]: a quarter of a camera frame at 60 Hz (the ball rises ≤ 2 cm).
 pub const KICK_TIME_STEP_S: f64 = 1.0 / 240.0;
@@ -186,7 +209,11 @@ fn solve_flight(
     let mut rhs = Vector6::<f64>::zeros();
     for p in points {
         let tau = p.t - t_ref;
-        let d = (p.pos - p.camera.xy()) / p.camera.z;
+        // Before the kick the ball lies at the kick point: no parallax, no motion.
+        let (tau, d) = match kick {
+            Some(s) if tau < s => (s, Vector2::zeros()),
+            _ => (tau, (p.pos - p.camera.xy()) / p.camera.z),
+        };
         // Unknowns (p0x, p0y, vx, vy, z0, vz); gravity moves to the right-hand side.
         let gravity = 0.5 * GRAVITY_MPS2 * tau * tau;
         for axis in 0..2 {
@@ -220,21 +247,24 @@ fn solve_flight(
         vz: x[5],
         index,
     };
+    let mut fit = FlightFit {
+        hop,
+        rms_m: 0.0,
+        chi2_gain: 0.0,
+        vz_sigma_mps: 0.0,
+        kick_t: kick.map(|s| t_ref + s),
+    };
     let sum: f64 = points
         .iter()
-        .map(|p| (hop.project(p.t, &p.camera) - p.pos).norm_squared())
+        .map(|p| (fit.predict(p) - p.pos).norm_squared())
         .sum();
     // Per axis: the 2D RMS over √2.
-    let rms_m = (sum / points.len() as f64).sqrt();
-    let sigma = sigma_m.max(rms_m / std::f64::consts::SQRT_2);
-    let chi2_gain = ground_residual_m2(points, hop.vel)
+    fit.rms_m = (sum / points.len() as f64).sqrt();
+    let sigma = sigma_m.max(fit.rms_m / std::f64::consts::SQRT_2);
+    fit.chi2_gain = ground_residual_m2(points, hop.vel, kick.unwrap_or(f64::NEG_INFINITY))
         .map_or(f64::INFINITY, |ground| (ground - sum) / (sigma * sigma));
-    Some(FlightFit {
-        hop,
-        rms_m,
-        chi2_gain,
-        vz_sigma_mps: sigma * vz_variance.max(0.0).sqrt(),
-    })
+    fit.vz_sigma_mps = sigma * vz_variance.max(0.0).sqrt();
+    Some(fit)
 }
 
 /// The highest flight an outlier may reveal (m), for [`flight_parallax_m`]: a kick at the
@@ -267,7 +297,7 @@ pub fn fit_flight_robust(points: &[Projected], sigma_m: f64) -> Option<FlightFit
         let worst = kept
             .iter()
             .enumerate()
-            .map(|(i, p)| (i, (fit.hop.project(p.t, &p.camera) - p.pos).norm()))
+            .map(|(i, p)| (i, (fit.predict(p) - p.pos).norm()))
             .max_by(|a, b| a.1.total_cmp(&b.1));
         match worst {
             Some((i, residual))
@@ -290,9 +320,10 @@ pub fn fit_flight_robust(points: &[Projected], sigma_m: f64) -> Option<FlightFit
 pub const MIN_CHIP_CHI2_GAIN: f64 = 10.8;
 
 /// Sum of squared residuals (m²) of the best ground model: a ball at p₀ moving with v and
-/// decelerating at a (fitted) along the direction `heading` (the flight fit's). `None` for a
+/// decelerating at a (fitted) along the direction `heading` (the flight fit's), lying still
+/// before the kick at `kick` (s after the first point, as in the flight fit). `None` for a
 /// degenerate system.
-fn ground_residual_m2(points: &[Projected], heading: Vector2<f64>) -> Option<f64> {
+fn ground_residual_m2(points: &[Projected], heading: Vector2<f64>, kick: f64) -> Option<f64> {
     let first = points.first()?;
     let dir = heading.try_normalize(f64::EPSILON)?;
     let mut normal = Matrix5::<f64>::zeros();
@@ -305,7 +336,7 @@ fn ground_residual_m2(points: &[Projected], heading: Vector2<f64>) -> Option<f64
         row
     };
     for p in points {
-        let tau = p.t - first.t;
+        let tau = (p.t - first.t).max(kick);
         for axis in 0..2 {
             let r = row(tau, axis);
             normal += r * r.transpose();
@@ -317,7 +348,7 @@ fn ground_residual_m2(points: &[Projected], heading: Vector2<f64>) -> Option<f64
         points
             .iter()
             .map(|p| {
-                let tau = p.t - first.t;
+                let tau = (p.t - first.t).max(kick);
                 (0..2)
                     .map(|axis| (row(tau, axis).dot(&x) - p.pos[axis]).powi(2))
                     .sum::<f64>()
@@ -326,13 +357,19 @@ fn ground_residual_m2(points: &[Projected], heading: Vector2<f64>) -> Option<f64
     )
 }
 
-/// For this long (s) after a kick (a track restart) its detections are fitted for a flight.
-/// A chip above [`CHIP_APEX_M`] needs v_z ≥ 1.7 m/s and flies at least 0.35 s, so it shows
-/// well within this time; later restarts within it (the flat filter losing a flying ball)
-/// belong to the same kick.
+/// For this long (s) after a kick (a track restart) its detections are fitted for a flight,
+/// and later restarts within it (the flat filter losing a flying ball) belong to the same
+/// kick. A chip above [`CHIP_APEX_M`] needs v_z ≥ 1.7 m/s and flies at least 0.35 s; seen by
+/// two cameras it shows well within this time. Seen by one camera, whose parallax along the
+/// ball's path looks like a change of speed, it may not: while the fit says the ball may be a
+/// chip still in its first flight ([`FlightFit::possible_chip`], until its predicted
+/// landing), the decision goes on over that whole flight, at most [`MAX_FLIGHT_S`].
 pub const FLIGHT_DETECT_S: f64 = 0.3;
-/// The most detections kept for one fit (0.3 s of two cameras at 60 Hz is 36).
-pub const MAX_FLIGHT_POINTS: usize = 64;
+/// The longest first flight (s): a kick at the rules' 6.5 m/s limit, 45° up (the longest
+/// chip, [`MAX_FLIGHT_HEIGHT_M`]), lands after 2 · 6.5 · sin 45° / g = 0.94 s.
+pub const MAX_FLIGHT_S: f64 = 0.94;
+/// The most detections kept for one fit (0.94 s of two cameras at 60 Hz is 113).
+pub const MAX_FLIGHT_POINTS: usize = 128;
 /// A detection belongs to the flight when it lies this close (m) to the flight's projection
 /// for its camera: 15 σ of the detection noise plus 2–3 cm of disagreement between camera
 /// calibrations (the realistic 1–2 cm of ssl-rules PR #4, detection-practice.md §4).
@@ -349,6 +386,8 @@ pub enum FlightState {
         pos: Vector2<f64>,
         vel: Vector2<f64>,
         height_m: f64,
+        /// The highest point of the hop in progress (m).
+        apex_m: f64,
     },
     /// The bounces ended at `t`: from then on the ball rolls from `pos` with `vel`.
     Rolling {
@@ -366,22 +405,32 @@ pub struct ChipTracker {
     /// Detections since the kick (while no flight is known) or of the current hop.
     points: Vec<Projected>,
     hop: Option<Hop>,
+    /// The latest fit of the kick's detections while no flight is known.
+    pending: Option<FlightFit>,
     /// Flights found.
     pub chips: u64,
 }
 
 impl ChipTracker {
     /// The ball track restarted (a kick, a touch, a reappearance) from these detections: a
-    /// new kick, unless it lies within [`FLIGHT_DETECT_S`] of the last one and no flight is
-    /// known yet (the flat filter losing a flying ball restarts it).
+    /// new kick, unless no flight is known yet and it lies within [`FLIGHT_DETECT_S`] of the
+    /// last one, or later in the possible chip's first flight with its detections on that
+    /// flight (within [`FLIGHT_GATE_M`]): the flat filter losing a flying ball restarts it.
     pub fn restart(&mut self, t_first: f64, points: &[Projected], sigma_m: f64) {
         let same_kick = self.hop.is_none()
-            && self
-                .kick_t
-                .is_some_and(|kick| t_first - kick <= FLIGHT_DETECT_S);
+            && self.kick_t.is_some_and(|kick| {
+                t_first - kick <= FLIGHT_DETECT_S
+                    || (self.in_first_flight(t_first)
+                        && self.pending.is_some_and(|fit| {
+                            points
+                                .iter()
+                                .all(|p| (fit.predict(p) - p.pos).norm() <= FLIGHT_GATE_M)
+                        }))
+            });
         if !same_kick {
             self.kick_t = Some(t_first);
             self.points.clear();
+            self.pending = None;
         }
         self.hop = None;
         for p in points {
@@ -420,23 +469,34 @@ impl ChipTracker {
         self.hop.is_some()
     }
 
-    /// A detection the flat filter accepted. Returns `true` when it revealed a chip: the
-    /// track follows the flight from now on.
-    pub fn ground_point(&mut self, p: Projected, sigma_m: f64) -> bool {
+    /// Whether a detection at `t` falls within the decision window of the kick: within
+    /// [`FLIGHT_DETECT_S`] of it, or later in the first flight of a possible chip (until the
+    /// pending fit's landing, at most [`MAX_FLIGHT_S`] after the kick).
+    fn in_first_flight(&self, t: f64) -> bool {
         let Some(kick_t) = self.kick_t else {
             return false;
         };
-        if self.hop.is_some() || p.t - kick_t > FLIGHT_DETECT_S {
+        t - kick_t <= FLIGHT_DETECT_S
+            || (t - kick_t <= MAX_FLIGHT_S
+                && self
+                    .pending
+                    .is_some_and(|fit| fit.possible_chip() && t <= fit.hop.landing_t()))
+    }
+
+    /// A detection the flat filter accepted. Returns `true` when it revealed a chip: the
+    /// track follows the flight from now on.
+    pub fn ground_point(&mut self, p: Projected, sigma_m: f64) -> bool {
+        if self.hop.is_some() || !self.in_first_flight(p.t) {
             return false;
         }
         self.push_point(p);
         self.try_chip(sigma_m)
     }
 
-    /// A detection the flat filter rejected (outside its gate). Within [`FLIGHT_DETECT_S`] of
-    /// a kick it still joins the flight fit: each camera sees a flying ball displaced away
-    /// from itself, so the flat filter, following one camera's view, rejects the others' —
-    /// the very detections whose disagreement shows the height. A false ball among them is
+    /// A detection the flat filter rejected (outside its gate). Within the kick's decision
+    /// window ([`FLIGHT_DETECT_S`]) it still joins the flight fit: each camera sees a flying
+    /// ball displaced away from itself, so the flat filter, following one camera's view,
+    /// rejects the others' — the very detections whose disagreement shows the height. A false ball among them is
     /// left out by the fit ([`fit_flight_robust`]). Returns `true` when it revealed a chip.
     pub fn outlier_point(&mut self, p: Projected, sigma_m: f64) -> bool {
         self.ground_point(p, sigma_m)
@@ -444,16 +504,16 @@ impl ChipTracker {
 
     /// Fits the kick's detections; a chip starts the flight. Returns whether it did.
     fn try_chip(&mut self, sigma_m: f64) -> bool {
-        let Some(fit) = fit_flight_robust(&self.points, sigma_m) else {
+        self.pending = fit_flight_robust(&self.points, sigma_m);
+        let Some(fit) = self.pending else {
             return false;
         };
-        let chip = fit.hop.vz > 0.0
-            && fit.hop.apex_m() > CHIP_APEX_M
+        let chip = fit.possible_chip()
             && fit.chi2_gain >= MIN_CHIP_CHI2_GAIN
-            && fit.rms_m <= FLIGHT_GATE_M / 2.0
             && fit.vz_sigma_mps <= MAX_VZ_SIGMA_MPS;
         if chip {
             self.hop = Some(fit.hop);
+            self.pending = None;
             self.chips += 1;
         }
         chip
@@ -470,6 +530,7 @@ impl ChipTracker {
                     pos,
                     vel: hop.vel,
                     height_m,
+                    apex_m: hop.apex_m(),
                 });
             }
             match hop.bounce(model).filter(|next| next.index < MAX_HOPS) {
@@ -531,171 +592,11 @@ impl ChipTracker {
     pub fn land(&mut self) {
         self.hop = None;
         self.kick_t = None;
+        self.pending = None;
         self.points.clear();
     }
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// Two cameras 6 m up, 3.15 m apart, as in a Division A grid.
-    fn cameras() -> [Vector3<f64>; 2] {
-        [
-            Vector3::new(-1.575, -2.4, 6.0),
-            Vector3::new(1.575, -2.4, 6.0),
-        ]
-    }
-
-    fn noise(i: usize) -> Vector2<f64> {
-        // A fixed ±2 mm pattern (deterministic).
-        let a = (i as f64 * 2.399).sin() * 0.002;
-        let b = (i as f64 * 1.713).cos() * 0.002;
-        Vector2::new(a, b)
-    }
-
-    fn observe(hop: &Hop, until: f64) -> Vec<Projected> {
-        let mut out = Vec::new();
-        let mut i = 0;
-        let mut t = hop.t_ref;
-        while t <= until {
-            for (k, camera) in cameras().iter().enumerate() {
-                let t_cam = t + k as f64 * 0.007;
-                out.push(Projected {
-                    t: t_cam,
-                    pos: hop.project(t_cam, camera) + noise(i),
-                    camera: *camera,
-                });
-                i += 1;
-            }
-            t += 1.0 / 60.0;
-        }
-        out
-    }
-
-    /// 3 m/s along +x, 2 m/s up from the ground: apex 0.204 m, landing after 0.408 s.
-    fn two_camera_chip() -> Hop {
-        Hop {
-            t_ref: 10.0,
-            p_ref: Vector2::new(-0.5, -2.0),
-            vel: Vector2::new(3.0, 0.0),
-            z_ref: 0.0,
-            vz: 2.0,
-            index: 0,
-        }
-    }
-
-    #[test]
-    fn a_chip_is_recovered_from_two_cameras() {
-        let truth = two_camera_chip();
-        let points = observe(&truth, 10.12);
-        let fit = fit_flight(&points, 0, 0.002).unwrap();
-        let hop = fit.hop;
-        assert!(fit.rms_m < 0.004, "rms {}", fit.rms_m);
-        assert!(fit.vz_sigma_mps < MAX_VZ_SIGMA_MPS, "{fit:?}");
-        assert!((hop.vz - 2.0).abs() < 0.15, "{hop:?}");
-        assert!((hop.vel - truth.vel).norm() < 0.1, "{hop:?}");
-        assert!((hop.apex_m() - truth.apex_m()).abs() < 0.03);
-        assert!(hop.apex_m() > CHIP_APEX_M);
-        assert!((hop.landing_t() - truth.landing_t()).abs() < 0.03);
-        assert!(fit.chi2_gain >= MIN_CHIP_CHI2_GAIN, "{fit:?}");
-    }
-
-    #[test]
-    fn a_false_ball_among_a_chips_detections_is_left_out() {
-        let truth = two_camera_chip();
-        let mut points = observe(&truth, 10.12);
-        // A false detection 0.4 m off among them (inside the parallax gate).
-        points.insert(
-            9,
-            Projected {
-                pos: points[9].pos + Vector2::new(0.3, 0.25),
-                ..points[9]
-            },
-        );
-        assert!(fit_flight(&points, 0, 0.002).unwrap().rms_m > 0.05);
-        let fit = fit_flight_robust(&points, 0.002).unwrap();
-        assert!(fit.rms_m < 0.004, "rms {}", fit.rms_m);
-        assert!((fit.hop.vz - 2.0).abs() < 0.15, "{fit:?}");
-    }
-
-    #[test]
-    fn a_chip_seen_by_one_camera_from_two_frames_after_the_kick_starts_on_the_ground() {
-        // 2.2 m/s along +y, 2.2 m/s up (apex 0.247 m), from 1.8 m beside camera 0; its first
-        // detection comes 33 ms after the kick, the ball already 6 cm up.
-        let kick = Hop {
-            t_ref: 30.0,
-            p_ref: Vector2::new(0.2, -3.2),
-            vel: Vector2::new(0.0, 2.2),
-            z_ref: 0.0,
-            vz: 2.2,
-            index: 0,
-        };
-        let camera = cameras()[0];
-        let points: Vec<Projected> = (2..18)
-            .map(|i| {
-                let t = kick.t_ref + f64::from(i) / 60.0;
-                Projected {
-                    t,
-                    pos: kick.project(t, &camera) + noise(i as usize),
-                    camera,
-                }
-            })
-            .collect();
-        let fit = fit_flight(&points, 0, 0.002).unwrap();
-        assert!((fit.hop.apex_m() - kick.apex_m()).abs() < 0.05, "{fit:?}");
-        // The hop is referred to its first detection: v_z then is 2.2 − g·33 ms.
-        let vz_then = kick.vz - GRAVITY_MPS2 * (fit.hop.t_ref - kick.t_ref);
-        assert!((fit.hop.vz - vz_then).abs() < 0.3, "{fit:?}");
-    }
-
-    #[test]
-    fn a_flat_kick_is_not_a_chip() {
-        // On the ground, sliding at 3 m/s² from 5 m/s: the fitted apex stays far below 0.15 m
-        // although the model has no deceleration.
-        let start = Vector2::new(-1.0, -1.0);
-        let mut points = Vec::new();
-        for i in 0..8 {
-            for (k, camera) in cameras().iter().enumerate() {
-                let tau = i as f64 / 60.0 + k as f64 * 0.007;
-                let x = 5.0 * tau - 1.5 * tau * tau;
-                points.push(Projected {
-                    t: 20.0 + tau,
-                    pos: start + Vector2::new(x, 0.2 * x) + noise(2 * i + k),
-                    camera: *camera,
-                });
-            }
-        }
-        let fit = fit_flight(&points, 0, 0.002).unwrap();
-        assert!(fit.hop.apex_m() < 0.05, "{fit:?}");
-        assert!(fit.chi2_gain < MIN_CHIP_CHI2_GAIN, "{fit:?}");
-    }
-
-    #[test]
-    fn bounces_follow_the_fixed_loss_model_until_the_ball_rolls() {
-        let model = ChipModel::default();
-        let hop = Hop {
-            t_ref: 0.0,
-            p_ref: Vector2::zeros(),
-            vel: Vector2::new(2.0, 0.0),
-            z_ref: 0.0,
-            vz: 3.0,
-            index: 0,
-        };
-        let second = hop.bounce(&model).unwrap();
-        let t_land = 2.0 * 3.0 / GRAVITY_MPS2;
-        assert!((second.t_ref - t_land).abs() < 1e-9);
-        assert!((second.p_ref.x - 2.0 * t_land).abs() < 1e-9);
-        assert!((second.vel.x - 1.5).abs() < 1e-9, "xy damping 0.75");
-        assert!((second.vz - 1.5).abs() < 1e-9, "z damping 0.5");
-        let third = second.bounce(&model).unwrap();
-        assert!((third.vel.x - 1.425).abs() < 1e-9, "then 0.95");
-        // Hops: 0.459 m, 0.115 m, 0.029 m, then 0.007 m < 1 cm: rolling.
-        assert!((third.apex_m() - 0.75f64.powi(2) / (2.0 * GRAVITY_MPS2)).abs() < 1e-9);
-        assert!(third.bounce(&model).is_none());
-        // The projection of a ball on the ground is the ball itself.
-        let ground = Hop { vz: 0.0, ..hop };
-        let seen = ground.project(0.0, &cameras()[0]);
-        assert!(seen.norm() < 1e-12);
-    }
-}
+#[path = "chip_tests.rs"]
+mod tests;
