@@ -14,14 +14,17 @@
 //!   pending hypothesis for that id, which replaces the track only once it is confirmed and
 //!   the track itself got no detection since (the robot really was moved, e.g. put back on
 //!   the field). A ghost with the id of a robot that is still seen elsewhere expires.
-//! * **Occlusion.** A track stays (predicted, then held, `visible = false`) for
-//!   [`RobotFilterConfig::timeout_s`] without detections and keeps its identity.
+//! * **Occlusion.** A track stays for [`RobotFilterConfig::timeout_s`] without detections
+//!   and keeps its identity; the frames report it only while it is predicted
+//!   ([`MAX_PREDICTION_S`], `visible = false` after [`RobotFilterConfig::visible_within_s`]):
+//!   past that its position is unknown, and a robot held where it was last seen while it
+//!   drives on behind others is no estimate of where it is.
 
 use std::collections::BTreeMap;
 
 use nalgebra::Vector2;
 
-use super::robot_filter::{RobotFilterConfig, RobotMeasurement, RobotTrack};
+use super::robot_filter::{MAX_PREDICTION_S, RobotFilterConfig, RobotMeasurement, RobotTrack};
 use crate::world::frame::{RobotKey, RobotState};
 
 /// A detection this close (m) to another robot's track is that robot seen with a wrong id:
@@ -146,9 +149,11 @@ impl RobotTracks {
         self.stats.ghosts += ghosts;
     }
 
-    /// The state of every confirmed robot at `t`.
+    /// The state of every confirmed robot at `t` that was seen within [`MAX_PREDICTION_S`]
+    /// (the others keep their tracks, unreported, until they time out).
     pub fn states_at(&self, t: f64, config: &RobotFilterConfig) -> Vec<RobotState> {
         self.confirmed_at(t, config)
+            .filter(|(_, track)| t - track.last_seen() <= MAX_PREDICTION_S)
             .map(|(key, track)| track.state_at(*key, t, config))
             .collect()
     }
@@ -232,6 +237,38 @@ mod tests {
             _ => None,
         });
         assert_eq!(tracks.stats().restarts, 0);
+    }
+
+    #[test]
+    fn a_hidden_robot_leaves_the_frames_after_its_prediction_and_comes_back_as_itself() {
+        // A drives at 0.5 m/s along x and is hidden from 0.5 s to 1.1 s (behind others).
+        let config = RobotFilterConfig::default();
+        let mut tracks = RobotTracks::default();
+        let hidden = |i: i32| (30..66).contains(&i);
+        for i in 0..90 {
+            let t = f64::from(i) / 60.0;
+            if !hidden(i) {
+                tracks.update(A, &m(t, 0.5 * t, 0.0), &config);
+            }
+            let states = tracks.states_at(t, &config);
+            let last_seen = if hidden(i) { 29.0 / 60.0 } else { t };
+            if i < 2 {
+                continue;
+            }
+            if t - last_seen <= MAX_PREDICTION_S {
+                assert_eq!(states.len(), 1, "{t}: {states:?}");
+                if hidden(i) {
+                    // Predicted with its velocity.
+                    assert!((states[0].pos.x - 0.5 * t).abs() < 0.01, "{t}: {states:?}");
+                }
+            } else {
+                assert!(
+                    states.is_empty(),
+                    "{t}: its position is unknown: {states:?}"
+                );
+            }
+        }
+        assert_eq!(tracks.stats().restarts, 0, "the track kept its identity");
     }
 
     #[test]
