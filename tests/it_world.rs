@@ -370,7 +370,7 @@ fn tracker_accuracy_realism_11v11() {
 }
 
 #[test]
-#[ignore = "measured ball RMSE on the ground 10.41 mm against target 10 mm and robot RMSE 10.36 mm against 4 mm: the camera corrections are fixed only up to a common shift and turn (zero mean), while the log's calibration errors do not average to zero (after the best common rigid motion robots 7.8 mm, 3.2 mm once the cameras are determined); robots unseen by every camera are 32 % of the robot error, the first 60 s before the cameras are determined 41 % of the ball's and 31 % of the robots' (docs/world.md)"]
+#[ignore = "measured ball RMSE on the ground 10.35 mm against target 10 mm and robot RMSE 8.55 mm against 4 mm: the camera corrections are fixed only up to a common shift and turn (zero mean), while the log's calibration errors do not average to zero; after the best common rigid motion fitted to the truth the ball is at 6.87 mm and the robots at 5.05 mm (3.25 mm after the first 60 s, while the relative corrections still converge: 9.27 mm in the first 60 s) (docs/world.md)"]
 fn vision_accuracy_realism_11v11() {
     let (acc, _) = realism_accuracy(SourceChoice::Vision);
     check_realism("realism-11v11 (vision)", &acc);

@@ -34,7 +34,9 @@ use nalgebra::{Vector2, Vector3};
 use serde::{Deserialize, Serialize};
 
 use super::camera_bias::{CameraBiases, CameraView};
-use super::chip::{ChipTracker, FlightState, Projected, flight_parallax_m};
+use super::chip::{
+    CHIP_APEX_M, ChipTracker, FLIGHT_GATE_M, FlightState, Projected, flight_parallax_m,
+};
 use super::kalman::AxisCov;
 use crate::world::frame::BallState;
 use crate::world::geometry::{BallModel, ChipModel};
@@ -422,7 +424,20 @@ impl BallFilter {
         if self.track.is_some() && self.chip.flying() {
             match self.chip.state_at(m.t, &self.chip_model) {
                 Some(FlightState::Rolling { t, pos, vel }) => self.roll_from(t, pos, vel),
-                _ => {
+                // Coming down below robot height near a robot: the robot may take or touch
+                // the ball at any moment, and a detection of it stopped may still lie within
+                // the flight's gate. The flat filter takes over from where the flight has it,
+                // with its wide near-robot model (as for any ball at a robot).
+                Some(FlightState::Flying {
+                    pos,
+                    vel,
+                    height_m,
+                    vz_mps,
+                    ..
+                }) if m.near_robot && height_m < CHIP_APEX_M && vz_mps < 0.0 => {
+                    self.roll_from(m.t, pos, vel);
+                }
+                Some(FlightState::Flying { .. }) => {
                     let sigma = self.config.measurement_sigma_m;
                     let taken = m
                         .projected()
@@ -439,6 +454,7 @@ impl BallFilter {
                     }
                     return;
                 }
+                None => {}
             }
         }
         let config = &self.config;
@@ -516,13 +532,14 @@ impl BallFilter {
         let Some(track) = &mut self.track else {
             return;
         };
-        let var = self.config.measurement_sigma_m.powi(2);
+        // The flight followed detections within FLIGHT_GATE_M of its projection, so where it
+        // hands the ball over is known to that (the gate at three σ), and the speed to 0.1 m/s.
+        let sigma_pos = FLIGHT_GATE_M / 3.0;
         *track = Track {
             t,
             pos,
             vel,
-            // The landing point is known to the flight fit's precision, the speed less well.
-            cov: AxisCov::diagonal(4.0 * var, 0.01),
+            cov: AxisCov::diagonal(sigma_pos * sigma_pos, 0.01),
             // Rolling at once (the bounces took the sliding out of it); refining v0 as after
             // a kick would turn a detection a little faster than the hand-over speed into
             // sliding at 3 m/s², and the track would fall behind the rolling ball.
@@ -640,6 +657,7 @@ impl BallFilter {
                 vel,
                 height_m,
                 apex_m,
+                ..
             }) => {
                 return Some(BallState {
                     pos,

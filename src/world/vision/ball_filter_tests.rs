@@ -452,3 +452,47 @@ fn a_resting_ball_seen_40_mm_apart_by_two_cameras_rests_and_its_kick_is_found() 
     let kick_seen = kick_seen.expect("the kick shows as a velocity jump");
     assert!(kick_seen - t_kick < 0.05, "kick seen at {kick_seen}");
 }
+
+#[test]
+fn a_chip_caught_on_its_way_down_is_followed_at_the_robot() {
+    // The chip of `chip_truth`, caught by a robot 0.46 s after the kick (0.1 m up, coming
+    // down): from then on the ball rests on the robot's dribbler at its ground point then.
+    let cameras = [
+        Vector3::new(-1.575, -2.4, 6.0),
+        Vector3::new(1.575, -2.4, 6.0),
+    ];
+    let t_catch = 0.96;
+    let (caught, _) = chip_truth(t_catch, 0.5);
+    let mut filter = BallFilter::new(BallFilterConfig::default());
+    let mut noise = Noise(31);
+    let mut worst_after = 0.0f64;
+    for t in frames(90) {
+        for (k, camera) in cameras.iter().enumerate() {
+            let t_cam = t + k as f64 * 0.006;
+            let (ground, z) = if t_cam < t_catch {
+                chip_truth(t_cam, 0.5)
+            } else {
+                (caught, 0.0)
+            };
+            let c = camera.xy();
+            let seen = c + (ground - c) * (camera.z / (camera.z - z));
+            filter.update(BallMeasurement {
+                t: t_cam,
+                pos: seen + noise.offset(0.002),
+                // The catching robot's centre is 0.1 m beyond the catch point.
+                near_robot: (caught.x + 0.1 - ground.x).abs() < 0.15,
+                camera: Some(*camera),
+                view: None,
+            });
+        }
+        let t_state = t + 0.006;
+        if t_state > t_catch + 0.02 {
+            let state = filter.state_at(t_state).expect("the ball is tracked");
+            worst_after = worst_after.max((state.pos - caught).norm());
+        }
+    }
+    assert_eq!(filter.stats().chips, 1);
+    // From the second frame after the catch the ball is where the robot holds it (the
+    // flight followed on in its 50 mm gate had put it 84 mm off then).
+    assert!(worst_after < 0.01, "{worst_after}");
+}

@@ -388,6 +388,8 @@ pub enum FlightState {
         height_m: f64,
         /// The highest point of the hop in progress (m).
         apex_m: f64,
+        /// Vertical speed (m/s, up positive).
+        vz_mps: f64,
     },
     /// The bounces ended at `t`: from then on the ball rolls from `pos` with `vel`.
     Rolling {
@@ -531,6 +533,7 @@ impl ChipTracker {
                     vel: hop.vel,
                     height_m,
                     apex_m: hop.apex_m(),
+                    vz_mps: hop.vz - GRAVITY_MPS2 * (t - hop.t_ref),
                 });
             }
             match hop.bounce(model).filter(|next| next.index < MAX_HOPS) {
