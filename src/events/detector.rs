@@ -78,6 +78,15 @@ impl EventDetector {
             self.reset_motion(None);
         }
         if !frame.referee.running {
+            // Play stopped on the frame the ball left the field (a game controller that sends
+            // its STOP at once): the ball's leaving ended the kick and the possession, as
+            // when the STOP comes frames later.
+            if self.running
+                && let Some(ball) = frame.ball
+                && is_out(ball.pos, &frame.geometry)
+            {
+                self.ball_left_field(frame, ball.pos, out);
+            }
             if self.running {
                 let at = moment(t, ns, ball_pos);
                 self.stop_all(at, PossessionEnd::Stopped, KickOutcome::Stopped, out);
@@ -107,17 +116,7 @@ impl EventDetector {
         };
         // 1. Out of the field.
         if is_out(ball.pos, &frame.geometry) {
-            if !self.ball_out {
-                self.ball_out = true;
-                // A kick whose ball left the field before it could be confirmed.
-                if let Some(start) = self.kick_detector.take_pending(&self.config) {
-                    self.kick(frame, start, out);
-                }
-                let outcome = self.flight.as_mut().map_or(KickOutcome::Out, |f| {
-                    f.left_field(ball.pos, frame, &self.config)
-                });
-                self.stop_all(at, PossessionEnd::Out, outcome, out);
-            }
+            self.ball_left_field(frame, ball.pos, out);
             self.reset_motion(Some(ball.pos));
             return;
         }
@@ -178,6 +177,28 @@ impl EventDetector {
             let at = moment(t, ns, self.previous_ball);
             self.stop_all(at, PossessionEnd::Stopped, KickOutcome::Stopped, out);
         }
+    }
+
+    /// The ball is out of the field on this frame: on the first such frame the open kick and
+    /// possession end there.
+    fn ball_left_field(&mut self, frame: &Frame, ball: Vector2<f64>, out: &mut Vec<Event>) {
+        if self.ball_out {
+            return;
+        }
+        self.ball_out = true;
+        // A kick whose ball left the field before it could be confirmed.
+        if let Some(start) = self.kick_detector.take_pending(&self.config) {
+            self.kick(frame, start, out);
+        }
+        let outcome = self.flight.as_mut().map_or(KickOutcome::Out, |f| {
+            f.left_field(ball, frame, &self.config)
+        });
+        let at = Moment {
+            t_s: frame.t_s,
+            log_time_ns: frame.log_time_ns,
+            ball,
+        };
+        self.stop_all(at, PossessionEnd::Out, outcome, out);
     }
 
     fn reset_motion(&mut self, ball: Option<Vector2<f64>>) {
@@ -251,7 +272,37 @@ fn moment(t_s: f64, log_time_ns: i64, ball: Option<Vector2<f64>>) -> Moment {
 
 #[cfg(test)]
 mod tests {
-    use crate::events::scenes::{A, frame, kicked_ball, robot, run};
+    use crate::events::scenes::{A, frame, kicked_ball, kicks, possessions, robot, run};
+    use crate::events::{KickOutcome, PossessionEnd};
+
+    #[test]
+    fn a_ball_out_on_the_frame_play_stops_ended_out() {
+        // A kicks along +y from (0, 4.4) at 3 m/s: the touch line of a Div A field is at
+        // 4.5 m, and the game controller's STOP arrives on the first frame with the ball out.
+        let events = run(1.2, |t| {
+            let y = if t < 0.5 {
+                4.4115
+            } else {
+                4.4115 + 3.0 * (t - 0.5)
+            };
+            let v = if t < 0.5 { 0.0 } else { 3.0 };
+            let running = y <= 4.5 + 0.0215;
+            frame(
+                t,
+                (0.0, y, 0.0, v),
+                vec![robot(A, 0.0, 4.3, std::f64::consts::FRAC_PI_2)],
+                running,
+            )
+        });
+        let kick = kicks(&events);
+        assert_eq!(kick.len(), 1, "{events:?}");
+        assert_eq!(kick[0].outcome, KickOutcome::Out);
+        assert!(kick[0].end_pos.y > 4.5 + 0.0215);
+        // A's possession ended with its kick, not with the stop.
+        let possession = possessions(&events);
+        assert_eq!(possession.len(), 1, "{events:?}");
+        assert_eq!(possession[0].end, PossessionEnd::Kick);
+    }
 
     #[test]
     fn a_kick_during_a_stoppage_is_no_event() {

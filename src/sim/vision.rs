@@ -17,7 +17,8 @@ use crate::world::{Frame, Geometry, RefereeState, Team};
 /// The receive clock's epoch (ns since the Unix epoch): 2015-07-19 00:00 UTC, the day of the
 /// RoboCup 2015 final, so recordings have a plausible, fixed date.
 pub const EPOCH_NS: i64 = 1_437_264_000_000_000_000;
-/// Referee messages per second. 10: the game controller's steady rate between changes.
+/// Referee messages per second between changes (a change is sent at once). 10: the game
+/// controller's steady rate.
 pub const REFEREE_RATE_HZ: f64 = 10.0;
 /// Camera height above the field (m). 4.0: a typical SSL camera mount.
 const CAMERA_HEIGHT_M: f64 = 4.0;
@@ -73,6 +74,8 @@ pub struct Renderer {
     models: proto::SslGeometryModels,
     rng: Pcg64,
     frame_number: u32,
+    /// The referee state of the last referee packet sent, to send a change at once.
+    last_referee: Option<RefereeState>,
 }
 
 fn mm(m: f64) -> f32 {
@@ -90,6 +93,7 @@ impl Renderer {
             models: models(params),
             rng: Pcg64::seed_from_u64(seed),
             frame_number: 0,
+            last_referee: None,
         }
     }
 
@@ -166,8 +170,12 @@ impl Renderer {
             };
             out.push(SimPacket::Vision { receive_ns, packet });
         }
+        // The game controller sends every change at once and repeats its state at 10 Hz
+        // between changes, so robots never act on a command the log does not show yet.
         let referee_every = (p.rate_hz / REFEREE_RATE_HZ).round().max(1.0) as u32;
-        if self.frame_number.is_multiple_of(referee_every) {
+        let changed = self.last_referee.as_ref() != Some(&truth.referee);
+        if changed || self.frame_number.is_multiple_of(referee_every) {
+            self.last_referee = Some(truth.referee.clone());
             out.push(SimPacket::Referee {
                 receive_ns,
                 packet: referee_packet(&truth.referee, receive_ns),
@@ -249,5 +257,49 @@ fn referee_packet(state: &RefereeState, receive_ns: i64) -> proto::Referee {
         )),
         blue_team_on_positive_half: state.positive_half.map(|t| t == Team::Blue),
         ..Default::default()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::events::scenes::frame;
+
+    fn referees(packets: &[SimPacket]) -> Vec<i32> {
+        packets
+            .iter()
+            .filter_map(|p| match p {
+                SimPacket::Referee { packet, .. } => packet.command,
+                SimPacket::Vision { .. } => None,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_referee_change_is_sent_at_once_and_the_state_repeated_at_10_hz() {
+        let mut renderer = Renderer::new(&SimParams::default(), 1);
+        let mut sent = Vec::new();
+        for k in 0..12 {
+            let mut f = frame(f64::from(k) / 60.0, (0.0, 0.0, 0.0, 0.0), Vec::new(), true);
+            // STOP from frame 2 on (not a multiple of the 6 frames between repeats).
+            f.referee.command = if k < 2 {
+                proto::referee::Command::ForceStart as i32
+            } else {
+                proto::referee::Command::Stop as i32
+            };
+            let mut packets = Vec::new();
+            renderer.render(&f, &mut packets);
+            sent.push(referees(&packets));
+        }
+        let (start, stop) = (
+            proto::referee::Command::ForceStart as i32,
+            proto::referee::Command::Stop as i32,
+        );
+        // Frame 0 (the first, and a repeat), frame 2 (the change), frame 6 (a repeat).
+        assert_eq!(sent[0], vec![start]);
+        assert_eq!(sent[1], Vec::<i32>::new());
+        assert_eq!(sent[2], vec![stop]);
+        assert!(sent[3..6].iter().all(Vec::is_empty), "{sent:?}");
+        assert_eq!(sent[6], vec![stop]);
     }
 }
