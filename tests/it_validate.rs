@@ -24,6 +24,21 @@ const FIELDS: [&str; 16] = [
     "table1_cells_within",
 ];
 
+/// The JSON report of a finished `validate` (exit 0 when every target is met, 1 when one is
+/// missed: either way a finished check), with every field the issue names.
+fn finished_report(out: &std::process::Output) -> serde_json::Value {
+    assert!(
+        matches!(code(out), 0 | 1),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for field in FIELDS {
+        assert!(report.get(field).is_some(), "no {field}");
+    }
+    report
+}
+
 #[test]
 fn a_short_validate_reports_every_field_and_its_recording_opens_everywhere() {
     let dir = tempfile::tempdir().unwrap();
@@ -42,16 +57,7 @@ fn a_short_validate_reports_every_field_and_its_recording_opens_everywhere() {
         "--record",
         log_arg,
     ]);
-    // 0 when every target is met, 1 when one is missed: either way a finished check.
-    assert!(
-        matches!(code(&out), 0 | 1),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    for field in FIELDS {
-        assert!(report.get(field).is_some(), "no {field}");
-    }
+    let report = finished_report(&out);
     assert_eq!(report["seed"], 3);
     assert_eq!(report["minutes"], 0.5);
     assert!(
@@ -188,16 +194,8 @@ fn validate_with_experiments_adds_the_episodes_and_their_counts_add_up() {
         "--format",
         "json",
     ]);
-    assert!(
-        matches!(code(&out), 0 | 1),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     // The game's fields stay.
-    for field in FIELDS {
-        assert!(report.get(field).is_some(), "no {field}");
-    }
+    let report = finished_report(&out);
     let e = &report["experiments"];
     let n = |field: &str| {
         e[field]
