@@ -57,7 +57,9 @@ pub struct Decision {
 pub struct Status {
     /// The SDA's decision; `None` when the frame lacks the ball or the robot.
     pub decision: Option<Decision>,
-    /// The skill that produced the command (after a kick: the skill that kicked).
+    /// The maneuver that produced the command: the running skill's, except that A-D driving
+    /// straight in from behind the ball is K ([`crate::executor::skills::Running::executed`]);
+    /// after a kick, the maneuver that kicked.
     pub skill: Option<Skill>,
     pub progress: Progress,
 }

@@ -191,8 +191,9 @@ impl Executor {
             slot => slot.insert(Running::start(skill, &s)),
         };
         let (command, mut progress) = running.step(&s, &mut self.planner);
+        let executed = running.executed();
         if command.kick_speed_mps > 0.0 {
-            self.armed = Some((skill, now_s));
+            self.armed = Some((executed, now_s));
         }
         if progress == Progress::InProgress && self.stalemate(frame, me, ball, now_s) {
             progress = Progress::Failed(Failure::Blocked);
@@ -204,7 +205,7 @@ impl Executor {
             command,
             Status {
                 decision: Some(decision),
-                skill: Some(skill),
+                skill: Some(executed),
                 progress,
             },
         )
@@ -451,5 +452,25 @@ mod tests {
             assert!(gap > touch, "touched the ball at tick {k}");
         }
         panic!("never kicked");
+    }
+
+    #[test]
+    fn a_forced_align_reports_k_while_it_drives_straight_in_and_a_d_while_it_circles() {
+        let forced =
+            || Executor::new(ExecutorParams::default()).with_only(Some(Skill::AlignNonDribbling));
+        // 0.5 m behind the ball on the line to p_t (not aligned yet: beyond ε_d), facing it:
+        // A-D runs and drives straight in, which is K's motion.
+        let f = frame(v(0.0, 0.0), vec![robot(ME, -0.5, 0.0, 0.0)]);
+        let (_, status) = forced().tick(&f, ME, PASS, 0.0);
+        assert_eq!(
+            skill_of(&status),
+            Skill::AlignNonDribbling,
+            "the SDA's choice"
+        );
+        assert_eq!(status.skill, Some(Skill::Kick), "the maneuver executed");
+        // In front of the ball: it has to go round it.
+        let f = frame(v(0.0, 0.0), vec![robot(ME, 0.3, 0.05, 3.0)]);
+        let (_, status) = forced().tick(&f, ME, PASS, 0.0);
+        assert_eq!(status.skill, Some(Skill::AlignNonDribbling));
     }
 }

@@ -12,6 +12,7 @@ use crate::executor::command::{Motion, RobotCommand};
 use crate::executor::motion::{command, toward_pose};
 use crate::executor::params::ExecutorParams;
 use crate::executor::status::Progress;
+use crate::labels::Skill;
 use crate::world::RobotState;
 use crate::world::units::wrap_angle;
 
@@ -29,7 +30,7 @@ pub fn around_ball(
     let behind = angle_of(-aim.direction);
     let offset = me.pos - ball;
     let bearing = angle_of(offset);
-    let to_go = wrap_angle(behind - bearing);
+    let to_go = angle_to_behind(me, ball, aim);
     let standoff = spec.ball_hold_distance_m() + align.standoff_gap_m;
     if to_go.abs() <= align.behind_tolerance_rad && offset.norm() <= standoff + align.clearance_m {
         return strike(me, ball, aim, params, period_s);
@@ -49,16 +50,25 @@ pub fn around_ball(
     (command(me, wanted, &limits, period_s), 0.0)
 }
 
+/// The bearing (rad) still to go round the ball from `me` to the point behind it for `aim`.
+fn angle_to_behind(me: &RobotState, ball: Vector2<f64>, aim: Aim) -> f64 {
+    wrap_angle(angle_of(-aim.direction) - angle_of(me.pos - ball))
+}
+
 /// A-D's state.
 #[derive(Clone, Debug)]
 pub struct Align {
     approach: Approach,
+    /// Whether the last step had to go round the ball (more than `behind_tolerance_rad` from
+    /// the point behind it). A step that did not drove straight in and kicked: K's motion.
+    circling: bool,
 }
 
 impl Align {
     pub fn new(s: &Situation) -> Align {
         Align {
             approach: Approach::new(s),
+            circling: false,
         }
     }
 
@@ -67,8 +77,20 @@ impl Align {
             Ok(aim) => aim,
             Err(failed) => return failed,
         };
+        self.circling =
+            angle_to_behind(s.me, s.ball.pos, aim).abs() > s.params.align.behind_tolerance_rad;
         let (motion, kick) = around_ball(s.me, s.ball.pos, aim, s.params, s.period_s);
         (s.command(motion, kick, false), Progress::InProgress)
+    }
+
+    /// The maneuver this step executed: A-D while it goes round the ball, K once it drives
+    /// straight in from behind (the paper's K; `around_ball` then calls the kick's strike).
+    pub fn executed(&self) -> Skill {
+        if self.circling {
+            Skill::AlignNonDribbling
+        } else {
+            Skill::Kick
+        }
     }
 }
 

@@ -135,6 +135,15 @@ impl Running {
         }
     }
 
+    /// The maneuver the last step executed, as the paper counts it: the running skill's,
+    /// except that A-D driving straight in from behind the ball is K.
+    pub fn executed(&self) -> Skill {
+        match self {
+            Running::Align(a) => a.executed(),
+            other => other.skill(),
+        }
+    }
+
     pub fn step(&mut self, s: &Situation, planner: &mut Planner) -> (RobotCommand, Progress) {
         match self {
             Running::Kick(k) => k.step(s),
