@@ -24,6 +24,7 @@ use nalgebra::Vector2;
 
 use super::referee::scorer;
 use super::teams::{Behaviour, GameDecision, Intent};
+use crate::events::contact::angle_between;
 use crate::events::field::is_out;
 use crate::events::{Event, EventConfig, EventDetector, KickOutcome, Possession, PossessionStart};
 use crate::labels::predicates::threat_and_aligned;
@@ -103,8 +104,9 @@ pub struct GameTruth {
     /// Which team defended the positive half from when (s), in time order.
     pub positive_half: Vec<(f64, Team)>,
     /// Kicker firings whose ball never left: it was not `kick_leave_distance_m` from the
-    /// kicker within the events' confirmation window (`kick_speed_fit_s`), or the kicker fired
-    /// again first. Not kicks (see [`TrueKick`]), counted so the report can say how many there
+    /// kicker within the events' confirmation window (`kick_speed_fit_s`), it came out more
+    /// than the events' `kick_heading_tolerance_rad` off the kicker's heading (squeezed out
+    /// sideways), or the kicker fired again first. Not kicks (see [`TrueKick`]), counted so the report can say how many there
     /// were.
     pub blocked_kicks: u64,
 }
@@ -343,11 +345,23 @@ impl TruthRecorder {
                 self.drop_kick(flight.kick);
                 return;
             }
-            flight.left = truth
-                .robot(kicker)
-                .is_some_and(|r| (r.pos - ball.pos).norm() > self.events.kick_leave_distance_m);
+            let Some(me) = truth.robot(kicker) else {
+                self.flight = Some(flight);
+                return;
+            };
+            flight.left = (me.pos - ball.pos).norm() > self.events.kick_leave_distance_m;
             if !flight.left {
                 self.flight = Some(flight);
+                return;
+            }
+            // ... and leaves the kicker's front: within the events' heading tolerance of it
+            // (TIGERs `DirectionValidator`, 45°). A firing into a ball held hull to hull by
+            // an opponent squirts it out sideways: a squeeze, not a kick, for both sides.
+            let away = ball.vel.try_normalize(1e-9).unwrap_or(ball.pos - me.pos);
+            if angle_between(me.theta_rad, away.y.atan2(away.x))
+                > self.events.kick_heading_tolerance_rad
+            {
+                self.drop_kick(flight.kick);
                 return;
             }
         }
@@ -686,6 +700,24 @@ mod tests {
         assert_eq!(truth.blocked_kicks, 1);
         // Yellow 1 within M_exit of the ball: a threat at that tick.
         assert!(truth.frames[0].threat);
+    }
+
+    #[test]
+    fn a_firing_that_squeezes_the_ball_out_sideways_is_no_kick() {
+        let mut r = TruthRecorder::new(EventConfig::default(), LabelConfig::default());
+        let d = [pass_decision(1.0)];
+        r.push(
+            &frame(1.0, 0.1, 0.0, -3.0),
+            facts(&[B1], &[kick(1.0)], &[], &d),
+        );
+        // The ball comes out at right angles to blue 1's heading (+x), 0.2 m from it.
+        let mut f = frame(1.02, 0.1, 0.0, -3.0);
+        let ball = f.ball.as_mut().unwrap();
+        (ball.pos.y, ball.vel.y) = (0.17, 1.5);
+        r.push(&f, facts(&[], &[], &[], &[]));
+        let truth = r.finish();
+        assert!(truth.kicks.is_empty(), "{:?}", truth.kicks);
+        assert_eq!(truth.blocked_kicks, 1);
     }
 
     #[test]
