@@ -193,11 +193,7 @@ impl EventDetector {
         let outcome = self.flight.as_mut().map_or(KickOutcome::Out, |f| {
             f.left_field(ball, frame, &self.config)
         });
-        let at = Moment {
-            t_s: frame.t_s,
-            log_time_ns: frame.log_time_ns,
-            ball,
-        };
+        let at = moment(frame.t_s, frame.log_time_ns, Some(ball));
         self.stop_all(at, PossessionEnd::Out, outcome, out);
     }
 
