@@ -29,7 +29,9 @@ pub struct EventConfig {
     /// The window (s) over which the speed rise is measured. Default 0.05 (3 frames at 60 Hz,
     /// TIGERs `EarlyKickDetector` works on 3 samples).
     pub kick_window_s: f64,
-    /// The ball must then move faster than this (m/s). Default 1.0 (TIGERs `OngoingPassCalc`
+    /// The ball must then move faster than this (m/s), and as fast relative to the kicker
+    /// while the kick is confirmed (a robot driving into the ball bounces it off faster than
+    /// this over the ground but not away from itself). Default 1.0 (TIGERs `OngoingPassCalc`
     /// ignores kicks < 0.7 m/s; the rules' slowest pass is faster).
     pub kick_min_speed_mps: f64,
     /// Speeds above this (m/s) are measurement errors, not kicks. Default 10 (TIGERs drops

@@ -10,8 +10,10 @@
 //!    the ball touches it too but is off its path, so it does not hide the kicker. If no
 //!    toucher fits, the rise is no kick (a held ball's jitter, a ball squeezed between two
 //!    robots); a robot lined up behind the ball that never touched it is never the kicker.
-//! 3. **Confirmation**: over the next [`EventConfig::kick_speed_fit_s`] the speed stays above
-//!    [`EventConfig::kick_min_speed_mps`] on every frame and the ball moves away from the
+//! 3. **Confirmation**: over the next [`EventConfig::kick_speed_fit_s`] the speed relative to
+//!    the kicker stays above [`EventConfig::kick_min_speed_mps`] on every frame (a robot that
+//!    drives into the ball, or pushes it ahead of its dribbler, moves it fast over the ground
+//!    but slowly away from itself) and the ball moves away from the
 //!    kicker on every frame, ending farther than [`EventConfig::kick_leave_distance_m`] from
 //!    its centre. The window lasts at least [`EventConfig::kick_confirm_s`], unless another
 //!    robot touches the ball, the ball turns or it leaves the field first: then two samples
@@ -235,11 +237,14 @@ impl KickDetector {
         config: &EventConfig,
     ) -> Option<KickStart> {
         let t = frame.t_s;
-        let kicker_pos = frame
-            .robot(pending.kicker)
-            .map_or(pending.kicker_pos, |r| r.pos);
+        let kicker = frame.robot(pending.kicker);
+        let kicker_pos = kicker.map_or(pending.kicker_pos, |r| r.pos);
         let distance = (ball.pos - kicker_pos).norm();
-        let sustained = ball.vel.norm() >= config.kick_min_speed_mps;
+        // Kick speed relative to the kicker: a robot that drives into the ball bounces it off
+        // at up to (1 + e) times its own speed, and a dribbler's ball rolls ahead of it at
+        // about its speed, but relative to the robot either leaves slower than a kick.
+        let kicker_vel = kicker.map_or(Vector2::zeros(), |r| r.vel);
+        let sustained = (ball.vel - kicker_vel).norm() >= config.kick_min_speed_mps;
         let leaving = distance >= pending.distance_m - DISTANCE_NOISE_M;
         // The window ends early when the ball stops or turns (it met something) or another
         // robot touches it; it counts as a kick only if it had lasted long enough by then.
@@ -530,6 +535,39 @@ mod tests {
             frame(t, (x + 0.1115, 0.0, v, 0.0), vec![a], true)
         });
         assert!(found.is_empty(), "{found:?}");
+    }
+
+    /// A driving along +x at `v_robot` from x = −0.5 at t = 0 (its front reaches x = 0.2615
+    /// at 0.5 s), and the ball, resting there until then, sliding off at `v_ball` (3 m/s²).
+    fn driving_into_the_ball(t: f64, v_robot: f64, v_ball: f64) -> Frame {
+        let x = -0.5 + v_robot * t;
+        let mut a = robot(A, x, 0.0, 0.0);
+        a.vel.x = v_robot;
+        let front = -0.5 + v_robot * 0.5 + 0.1115;
+        let ball = match sliding(t, 0.5, v_ball) {
+            (_, _, 0.0, _) if t < 0.5 => (front, 0.0, 0.0, 0.0),
+            (bx, y, v, vy) => (bx - 0.1115 + front, y, v, vy),
+        };
+        frame(t, ball, vec![a], true)
+    }
+
+    #[test]
+    fn a_robot_driving_into_the_ball_bumps_it_and_does_not_kick() {
+        // A meets the resting ball at 1.3 m/s and it bounces off at 2.0 m/s ((1 + e) times the
+        // robot's speed, e ≈ 0.5): a jump of 2 m/s that ends 0.167 m from A's centre after
+        // 0.1 s, but relative to A the ball leaves at 0.7 m/s, slower than any kick.
+        let found = starts(1.0, |t| driving_into_the_ball(t, 1.3, 2.0));
+        assert!(found.is_empty(), "{found:?}");
+        // Fired on contact at 2 m/s on top of the robot's 1.3 m/s, it is a kick, at the
+        // ball's speed over the ground.
+        let found = starts(1.0, |t| driving_into_the_ball(t, 1.3, 3.3));
+        assert_eq!(found.len(), 1, "{found:?}");
+        assert_eq!(found[0].kicker, A);
+        assert!(
+            (found[0].vel.norm() - 3.3).abs() < 0.02,
+            "{}",
+            found[0].vel.norm()
+        );
     }
 
     #[test]
