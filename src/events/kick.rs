@@ -22,7 +22,9 @@
 //!    dribbled ball fail: each comes back on its second sample or never leaves the front.
 //! 4. **Speed and time**: a least-squares line through the ball positions of the confirmation
 //!    window gives the speed, corrected to the kick time by the sliding deceleration; the kick
-//!    time is when that line leaves the kicker's front (robot radius + ball radius).
+//!    time is when that line leaves the kicker's front (robot radius + ball radius). The line
+//!    too must lie within [`EventConfig::kick_heading_tolerance_rad`] of the kicker's heading
+//!    (TIGERs' `DirectionValidator` tests the fitted direction).
 //!
 //! After a kick the kicker's earlier contacts are forgotten, so the ball leaving it is not a
 //! second kick; the next kick needs a new contact.
@@ -71,8 +73,9 @@ struct Pending {
     samples: Vec<(f64, Vector2<f64>)>,
     /// Ball distance from the kicker's centre at the last sample.
     distance_m: f64,
-    /// The kicker's centre at the onset.
+    /// The kicker's centre and heading at the onset.
     kicker_pos: Vector2<f64>,
+    kicker_theta_rad: f64,
     /// The ball's sliding deceleration (m/s²) from the stream's geometry: corrects the fitted
     /// speed back to the kick.
     slide_decel_mps2: f64,
@@ -168,6 +171,7 @@ impl KickDetector {
                 samples: vec![(t, ball.pos)],
                 distance_m: (ball.pos - state.pos).norm(),
                 kicker_pos: state.pos,
+                kicker_theta_rad: state.theta_rad,
                 slide_decel_mps2: frame.geometry.ball_model.acc_slide_mps2,
             });
         }
@@ -288,6 +292,14 @@ fn fit(pending: &Pending, config: &EventConfig) -> Option<KickStart> {
     let samples = &pending.samples;
     let first = samples.first()?.1;
     let direction = (samples.last()?.1 - first).try_normalize(1e-9)?;
+    // TIGERs' `DirectionValidator` tests the fitted direction, not the first velocity sample:
+    // a ball squeezed out past the kicker's side can start within 45° of its heading and
+    // leave beyond it.
+    if angle_between(pending.kicker_theta_rad, direction.y.atan2(direction.x))
+        > config.kick_heading_tolerance_rad
+    {
+        return None;
+    }
     let n = samples.len() as f64;
     let t_mean = samples.iter().map(|s| s.0).sum::<f64>() / n;
     let s_of = |p: Vector2<f64>| (p - first).dot(&direction);
@@ -568,6 +580,27 @@ mod tests {
             "{}",
             found[0].vel.norm()
         );
+    }
+
+    #[test]
+    fn a_ball_that_leaves_beyond_45_degrees_of_the_heading_is_no_kick() {
+        // The ball leaves A's front at 3 m/s along `path_deg` from A's heading while its
+        // reported velocity points 40° off (a filter's first estimates of a squeezed ball):
+        // the first sample passes the 45° test, the positions' line decides.
+        let leaving = |path_deg: f64| {
+            let (c, s) = (path_deg.to_radians().cos(), path_deg.to_radians().sin());
+            let (vc, vs) = (40f64.to_radians().cos(), 40f64.to_radians().sin());
+            starts(1.0, |t| {
+                let (x, _, v, _) = sliding(t, 0.5, 3.0);
+                let along = x - 0.1115;
+                let ball = (0.1115 + along * c, along * s, v * vc, v * vs);
+                frame(t, ball, holder_and(&[]), true)
+            })
+        };
+        assert!(leaving(50.0).is_empty(), "{:?}", leaving(50.0));
+        let found = leaving(40.0);
+        assert_eq!(found.len(), 1, "{found:?}");
+        assert_eq!(found[0].kicker, A);
     }
 
     #[test]
