@@ -112,9 +112,16 @@ pub struct EventConfig {
     pub kicker_blind_s: f64,
     /// A robot that touched a kicked ball received it (controls it) when the ball comes to
     /// rest within its reach within this time (s) of the touch, or it gains the ball on its
-    /// dribbler; otherwise the touch was a deflection and the path goes on. Default 0.2
+    /// dribbler and keeps it ([`Self::reception_hold_s`]); otherwise the touch was a
+    /// deflection and the path goes on. Default 0.2
     /// (TIGERs `BallContact`: a contact counts as recent for 0.2 s).
     pub reception_window_s: f64,
+    /// A robot that gains a kicked ball on its dribbler controls it once it has kept it there
+    /// (within the keep margin) this long (s); sooner off, the ball bounced or rolled off the
+    /// dribbler and the touch was a deflection. Default 0.1 (CMDragons TDP 2015/2016 as
+    /// TIGERs `BallPossessionCalc` and Thunderbots implement it: a team has the ball after
+    /// 0.1 s near it; `team_near_time_s`). 0 receives on the first frame on the dribbler.
+    pub reception_hold_s: f64,
     /// A ball slower than this (m/s) is at rest. Default 0.1 (TIGERs pass end: |v| < 0.1 m/s).
     pub ball_rest_speed_mps: f64,
     /// A kicked ball resting untouched this long (s) ends the pass as `stopped`. Default 1.5
@@ -179,6 +186,7 @@ impl Default for EventConfig {
             receiver_max_ball_speed_mps: 2.5,
             kicker_blind_s: 0.3,
             reception_window_s: 0.2,
+            reception_hold_s: 0.1,
             ball_rest_speed_mps: 0.1,
             rest_timeout_s: 1.5,
             takeover_margin_m: 0.01,

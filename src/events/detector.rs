@@ -220,16 +220,19 @@ impl EventDetector {
     fn kick(&mut self, frame: &Frame, start: KickStart, out: &mut Vec<Event>) {
         let kicker = start.kicker;
         let at = start.at;
-        // A ball still in flight was taken by the kicker (a one-touch redirect).
+        // A ball still in flight was taken by the kicker (a one-touch redirect), or received
+        // by it and kicked on before the reception's hold was over: received at its first
+        // touch then.
         if let Some(flight) = self.flight.take() {
             let possession_start = reception_start(flight.kick(), kicker);
+            let received = flight.gained_by(kicker).unwrap_or(at);
             out.push(Event::Kick(flight.received(
                 kicker,
-                at,
+                received,
                 frame,
                 &self.config,
             )));
-            self.possession.open(kicker, at, possession_start);
+            self.possession.open(kicker, received, possession_start);
         }
         let index = self.kicks;
         self.kicks += 1;

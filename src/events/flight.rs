@@ -5,8 +5,10 @@
 //!   [`super::kick_target`]), or when the path ends earlier.
 //! - **Reception**: the path ends at the first robot other than the kicker (which is ignored
 //!   for [`EventConfig::kicker_blind_s`] while the ball leaves it) that *controls* the ball: it
-//!   gains it on its dribbler, or the ball it touched comes to rest within its reach within
-//!   [`EventConfig::reception_window_s`]. The reception time is that robot's first touch. A
+//!   gains it on its dribbler and keeps it there (within the keep margin) for
+//!   [`EventConfig::reception_hold_s`], or the ball it touched comes to rest within its reach
+//!   within [`EventConfig::reception_window_s`]. A ball that reaches a dribbler and bounces
+//!   or rolls off sooner was touched, not received. The reception time is that robot's first touch. A
 //!   touch that does not control the ball (the ball goes on) is a deflection: the path goes on.
 //! - **Outcome** ([`KickOutcome`]): by the team of the robot that controlled the ball; when
 //!   nobody did, `goal`, `missed` (shots), `out` or `stopped`, except that a path deflected on
@@ -39,6 +41,12 @@ pub struct Flight {
     undecided: Option<Undecided>,
     /// A robot that touched the ball and may be controlling it, and when it touched.
     contact: Option<(RobotKey, Moment)>,
+    /// A robot that gained the ball on its dribbler, when it first touched it and when it
+    /// gained it: it controls the ball once it has kept it for
+    /// [`EventConfig::reception_hold_s`].
+    holding: Option<(RobotKey, Moment, f64)>,
+    /// The last robot whose hold broke before it controlled the ball, and its first touch.
+    released: Option<(RobotKey, Moment)>,
     /// The first robot that touched the ball without controlling it.
     deflected_by: Option<RobotKey>,
 }
@@ -65,12 +73,25 @@ impl Flight {
             kick,
             rest_since_s: None,
             contact: None,
+            holding: None,
+            released: None,
             deflected_by: None,
         }
     }
 
     pub fn kick(&self) -> &Kick {
         &self.kick
+    }
+
+    /// When `robot` first touched the ball, if it gained it on its dribbler and the ball left
+    /// before [`EventConfig::reception_hold_s`] was over, or has not yet: a receiver that
+    /// kicks again at once (its kick is confirmed only once the ball has left it).
+    pub fn gained_by(&self, robot: RobotKey) -> Option<Moment> {
+        self.holding
+            .map(|(holder, since, _)| (holder, since))
+            .or(self.released)
+            .filter(|(holder, _)| *holder == robot)
+            .map(|(_, since)| since)
     }
 
     /// Takes the next frame: its contacts, and the ball's position and speed.
@@ -84,8 +105,12 @@ impl Flight {
     ) -> FlightStep {
         let t = frame.t_s;
         // The flight's apex counts as soon as the source knows it: the vision path may
-        // recognise a chip seen by one camera only after the ball has passed its apex.
-        if let Some(ball) = frame.ball
+        // recognise a chip seen by one camera only after the ball has passed its apex. A ball
+        // a robot has gained on its dribbler is no longer this kick's flight: what it does
+        // next (a chip of its own) is not this kick's height.
+        if self.holding.is_none()
+            && self.released.is_none()
+            && let Some(ball) = frame.ball
             && let Some(height) = ball.height_m
         {
             let highest = ball.apex_m.map_or(height, |apex| apex.max(height));
@@ -126,6 +151,18 @@ impl Flight {
         let blind = ball.t_s - self.kick.t_s < config.kicker_blind_s;
         let eligible = |c: &&Contact| !(blind && c.robot == kicker);
         let closest = |a: &&Contact, b: &&Contact| a.distance_m.total_cmp(&b.distance_m);
+        if let Some((robot, since, gained_s)) = self.holding {
+            if found.iter().any(|c| c.robot == robot && c.holds_to_keep) {
+                return (ball.t_s - gained_s >= config.reception_hold_s - 1e-9)
+                    .then_some(FlightStep::Received(robot, since));
+            }
+            // The ball came off its dribbler before the robot had it under control: the
+            // touch was a deflection, and the path goes on.
+            self.holding = None;
+            self.released = Some((robot, since));
+            self.contact = None;
+            self.deflected_by.get_or_insert(robot);
+        }
         if let Some(holder) = found
             .iter()
             .filter(eligible)
@@ -136,7 +173,14 @@ impl Flight {
                 Some((robot, since)) if robot == holder.robot => since,
                 _ => ball,
             };
-            return Some(FlightStep::Received(holder.robot, since));
+            if config.reception_hold_s <= 0.0 {
+                return Some(FlightStep::Received(holder.robot, since));
+            }
+            self.holding = Some((holder.robot, since, ball.t_s));
+            // The path the target is read from ends here, whether or not the robot goes on
+            // to control the ball.
+            self.decide(config);
+            return None;
         }
         if let Some((robot, since)) = self.contact {
             let reach = frame.geometry.max_robot_radius_m
@@ -480,6 +524,92 @@ mod tests {
             (KickTarget::Clear, KickOutcome::Deflected, Some(C)),
             "{kick:?}"
         );
+    }
+
+    /// The first frame (60 Hz) at which A's 4 m/s kick along +x (`kicked_ball`) would be past
+    /// the front of a robot at (`x`, 0): the ball is put on that front then.
+    fn arrival(x: f64) -> f64 {
+        let front = x - 0.1115;
+        (0..600)
+            .map(|k| f64::from(k) * DT)
+            .find(|&t| kicked_ball(t).0 >= front)
+            .unwrap()
+    }
+
+    #[test]
+    fn a_pass_that_bounces_off_the_dribbler_is_not_received() {
+        // The ball reaches teammate B's dribbler and comes straight back off it at 0.8 m/s,
+        // out of B's keep margin after three frames, and rests 0.32 m in front of it: B
+        // touched it and never had it, a deflection. (A single frame on the dribbler used to
+        // count as a reception.)
+        let front = 2.0 - 0.1115;
+        let arrive = arrival(2.0);
+        let events = run(arrive + 2.5, |t| {
+            let back = (t - arrive).clamp(0.0, 0.4);
+            let ball = if t < arrive {
+                kicked_ball(t)
+            } else if back < 0.4 {
+                (front - 0.8 * back, 0.0, -0.8, 0.0)
+            } else {
+                (front - 0.32, 0.0, 0.0, 0.0)
+            };
+            frame(
+                t,
+                ball,
+                vec![
+                    robot(A, 0.0, 0.0, 0.0),
+                    robot(B, 2.0, 0.0, std::f64::consts::PI),
+                ],
+                true,
+            )
+        });
+        let kick = kicks(&events);
+        assert_eq!(kick.len(), 1, "{kick:?}");
+        assert_eq!(
+            (kick[0].outcome, kick[0].receiver),
+            (KickOutcome::Deflected, Some(B)),
+            "{kick:?}"
+        );
+    }
+
+    #[test]
+    fn a_receiver_that_kicks_on_at_once_received_the_pass_at_its_first_touch() {
+        // B stops the ball on its dribbler and kicks it back along −x at 3 m/s two frames
+        // later, before the reception's 0.1 s hold is over: the pass was completed when the
+        // ball reached B, and B's possession starts there.
+        let front = 2.0 - 0.1115;
+        let arrive = arrival(2.0);
+        let fired = arrive + 2.0 * DT;
+        let events = run(fired + 1.0, |t| {
+            let ball = if t < arrive {
+                kicked_ball(t)
+            } else if t < fired {
+                (front, 0.0, 0.0, 0.0)
+            } else {
+                (front - 3.0 * (t - fired), 0.0, -3.0, 0.0)
+            };
+            frame(
+                t,
+                ball,
+                vec![
+                    robot(A, 0.0, 0.0, 0.0),
+                    robot(B, 2.0, 0.0, std::f64::consts::PI),
+                ],
+                true,
+            )
+        });
+        let kick = kicks(&events);
+        assert_eq!(kick.len(), 2, "{kick:?}");
+        assert_eq!(
+            (kick[0].outcome, kick[0].receiver, kick[1].kicker),
+            (KickOutcome::Completed, Some(B), B),
+            "{kick:?}"
+        );
+        assert!((kick[0].t_end_s - arrive).abs() <= DT + 1e-9, "{kick:?}");
+        let p = possessions(&events);
+        let b = p.iter().find(|p| p.robot == B).expect("B's possession");
+        assert_eq!(b.start, PossessionStart::Received);
+        assert!((b.t_start_s - arrive).abs() <= DT + 1e-9, "{p:?}");
     }
 
     #[test]

@@ -24,8 +24,9 @@ pub const WARMUP_S: f64 = 0.5;
 
 /// Time (s) a recorded episode goes on after the judge decided it, the robots still playing,
 /// so that a labeller reading the recording sees what became of the last kick: the events
-/// settle a reception within their `reception_window_s` (0.2 s) of the touch and an out at
-/// the crossing; 0.5 s is over twice the window. The result is the judge's, at its decision.
+/// settle a reception within their `reception_window_s` (0.2 s) of the touch, or their
+/// `reception_hold_s` (0.1 s) on the dribbler, and an out at the crossing; 0.5 s is over twice
+/// the longer window. The result is the judge's, at its decision.
 pub const RECORD_TAIL_S: f64 = 0.5;
 
 /// Turns the simulator's packets into the frame the robots see.
