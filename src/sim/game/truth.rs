@@ -6,8 +6,9 @@
 //!   (the SDA's target: a pass to whom or a shot; *Clear ball*: a clear);
 //! - **what became of each kick**, from the engine's contacts (not from frames): the first
 //!   robot other than the kicker (blind for `kicker_blind_s` while the ball leaves it) that
-//!   *controls* the ball — it is on its dribbler bar, or the ball it touched rests within its
-//!   reach within `reception_window_s` — ends the path (a robot already touching the ball when
+//!   *controls* the ball — it had it on its dribbler bar and the ball stayed within its reach
+//!   (the events' keep margin) for their `reception_hold_s`, or the ball it touched rests
+//!   within its reach within `reception_window_s` — ends the path (a robot already touching the ball when
 //!   it was fired counts only once it has let go), completed (a teammate) or intercepted
 //!   (an opponent; for shots saved by the goalkeeper or blocked); a ball out is out (shots:
 //!   missed, or goal between the posts), a ball at rest for `rest_timeout_s` or a stoppage is
@@ -140,6 +141,11 @@ struct Flight {
     /// the kick's start, not a deflection (the labeller sees no new touch there either). A
     /// robot that lets go and touches the ball again counts.
     pressing: Vec<RobotKey>,
+    /// The robot that had the ball on its dribbler bar, and since when, while the ball has
+    /// stayed within its reach: it controls the ball once that has lasted the events'
+    /// `reception_hold_s` (a ball that comes straight off the bar was touched, not received,
+    /// for both sides).
+    on_bar_since: Option<(RobotKey, f64)>,
 }
 
 /// Builds the [`GameTruth`] frame by frame.
@@ -276,6 +282,7 @@ impl TruthRecorder {
             left: false,
             touched: Vec::new(),
             rest_since: None,
+            on_bar_since: None,
             pressing: touches
                 .iter()
                 .copied()
@@ -379,7 +386,25 @@ impl TruthRecorder {
             + truth.geometry.ball_radius_m
             + self.events.hold_keep_margin_m;
         let resting = ball.vel.norm() < self.events.ball_rest_speed_mps;
-        let controller = on_bar.iter().copied().find(|r| counts(r)).or_else(|| {
+        // On the bar, and kept within reach since (the labeller's keep margin, on the true
+        // positions): the engine's bar contact itself comes and goes while a ball settles.
+        let within = |r: RobotKey| {
+            truth
+                .robot(r)
+                .is_some_and(|s| (s.pos - ball.pos).norm() <= reach)
+        };
+        flight.on_bar_since = match flight.on_bar_since {
+            Some((held, since)) if within(held) => Some((held, since)),
+            _ => on_bar
+                .iter()
+                .copied()
+                .find(|r| counts(r))
+                .map(|r| (r, truth.t_s)),
+        };
+        let kept = flight.on_bar_since.and_then(|(r, since)| {
+            (truth.t_s - since >= self.events.reception_hold_s - 1e-9).then_some(r)
+        });
+        let controller = kept.or_else(|| {
             flight
                 .touched
                 .iter()

@@ -97,8 +97,11 @@ fn a_pass_the_teammate_takes_on_its_dribbler_is_completed() {
     );
     // The ball leaves: 0.17 m from blue 1 after one frame (beyond the 0.16 m).
     r.push(&frame(1.02, 0.17, 2.5, -3.0), facts(&[], &[], &[], &[]));
-    // At blue 2's front 0.8 s later, on its bar.
+    // At blue 2's front 0.8 s later, on its bar, and kept there for the events' 0.1 s.
     r.push(&frame(1.8, 1.9, 1.0, -3.0), facts(&[B2], &[], &[B2], &[]));
+    for t in [1.85, 1.9] {
+        r.push(&frame(t, 1.9, 0.0, -3.0), facts(&[B2], &[], &[B2], &[]));
+    }
     let truth = r.finish();
     assert_eq!(truth.blocked_kicks, 0);
     assert_eq!(truth.kicks.len(), 1);
@@ -113,6 +116,33 @@ fn a_pass_the_teammate_takes_on_its_dribbler_is_completed() {
     // faces the ball 0.1 m ahead on the line to blue 2 (aligned).
     assert_eq!(truth.frames.len(), 1);
     assert!(!truth.frames[0].threat && truth.frames[0].aligned);
+}
+
+#[test]
+fn a_pass_that_comes_straight_off_the_teammates_bar_is_deflected() {
+    // As above, but the ball is on blue 2's bar for one frame only and comes back off it at
+    // 1 m/s, out of its reach, to rest 0.5 m in front of it: blue 2 touched it and never
+    // controlled it, as the labeller reads it (events' `reception_hold_s`).
+    let mut r = TruthRecorder::new(EventConfig::default(), LabelConfig::default());
+    let d = [pass_decision(1.0)];
+    r.push(
+        &frame(1.0, 0.1, 0.0, -3.0),
+        facts(&[B1], &[kick(1.0)], &[], &d),
+    );
+    r.push(&frame(1.02, 0.17, 2.5, -3.0), facts(&[], &[], &[], &[]));
+    r.push(&frame(1.8, 1.9, 1.0, -3.0), facts(&[B2], &[], &[B2], &[]));
+    r.push(&frame(1.85, 1.85, -1.0, -3.0), facts(&[], &[], &[], &[]));
+    let mut t = 1.9;
+    while t < 4.0 {
+        r.push(&frame(t, 1.5, 0.0, -3.0), facts(&[], &[], &[], &[]));
+        t += 0.05;
+    }
+    let truth = r.finish();
+    let k = &truth.kicks[0];
+    assert_eq!(
+        (k.outcome, k.receiver),
+        (Some(KickOutcome::Deflected), Some(B2))
+    );
 }
 
 #[test]
@@ -171,10 +201,12 @@ fn a_firing_while_an_opponent_presses_beside_the_ball_is_a_kick() {
         &beside(frame(1.02, 0.17, 2.5, 0.0)),
         facts(&[], &[], &[], &[]),
     );
-    r.push(
-        &beside(frame(1.8, 1.9, 1.0, 0.0)),
-        facts(&[B2], &[], &[B2], &[]),
-    );
+    for (t, v) in [(1.8, 1.0), (1.85, 0.0), (1.9, 0.0)] {
+        r.push(
+            &beside(frame(t, 1.9, v, 0.0)),
+            facts(&[B2], &[], &[B2], &[]),
+        );
+    }
     let truth = r.finish();
     assert_eq!(truth.blocked_kicks, 0);
     assert_eq!(truth.kicks.len(), 1);
