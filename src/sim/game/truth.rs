@@ -11,7 +11,8 @@
 //!   within its reach within `reception_window_s` — ends the path (a robot already touching the ball when
 //!   it was fired counts only once it has let go), completed (a teammate) or intercepted
 //!   (an opponent; for shots saved by the goalkeeper or blocked); a ball out is out (shots:
-//!   missed, or goal between the posts), a ball at rest for `rest_timeout_s` or a stoppage is
+//!   missed), and any kick into the goal its team attacks (a deflected pass too) a goal, a
+//!   ball at rest for `rest_timeout_s` or a stoppage is
 //!   stopped; a touch without control before either is a deflection — the events' outcome
 //!   definitions (`docs/labels.md`) applied to the true contacts;
 //! - **possessions**: the events' own possession detector run on the true frames, so a
@@ -422,7 +423,9 @@ impl TruthRecorder {
         let positive = truth.referee.positive_half.unwrap_or(Team::Blue);
         let end = if let Some(robot) = controller {
             Some((self.controlled(flight.kick, robot, truth), Some(robot)))
-        } else if scorer(ball.pos, &truth.geometry, positive) == Some(kicker.team) && shot {
+        } else if scorer(ball.pos, &truth.geometry, positive) == Some(kicker.team) {
+            // Any kick that ends in the goal its team attacks is a goal, a pass deflected in
+            // as well as a shot (the events' outcome).
             Some((KickOutcome::Goal, first_touch))
         } else if is_out(ball.pos, &truth.geometry) {
             let outcome = match (shot, first_touch) {

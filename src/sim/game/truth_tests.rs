@@ -241,6 +241,26 @@ fn a_pass_an_opponent_touches_and_that_then_leaves_the_field_is_deflected() {
 }
 
 #[test]
+fn a_pass_an_opponent_deflects_into_the_goal_is_a_goal() {
+    // As above, but the ball goes in between the posts of the goal blue attacks (+x): a
+    // goal, as the events count any kick that ends in the attacked goal.
+    let mut r = TruthRecorder::new(EventConfig::default(), LabelConfig::default());
+    let d = [pass_decision(1.0)];
+    r.push(
+        &frame(1.0, 0.1, 0.0, -3.0),
+        facts(&[B1], &[kick(1.0)], &[], &d),
+    );
+    r.push(&frame(1.02, 0.17, 2.5, -3.0), facts(&[], &[], &[], &[]));
+    r.push(&frame(1.5, 1.2, 2.0, -3.0), facts(&[Y1], &[], &[], &[]));
+    r.push(&frame(3.0, 4.53, 1.0, -3.0), facts(&[], &[], &[], &[]));
+    let k = &r.finish().kicks[0];
+    assert_eq!(
+        (k.outcome, k.receiver),
+        (Some(KickOutcome::Goal), Some(Y1))
+    );
+}
+
+#[test]
 fn a_presser_the_ball_leaves_along_is_no_deflection_until_it_lets_go() {
     let mut r = TruthRecorder::new(EventConfig::default(), LabelConfig::default());
     let d = [pass_decision(1.0)];
