@@ -341,7 +341,7 @@ mod tests {
     use crate::events::scenes::{
         A, B, C, DT, frame, kick_onto, kicked_ball, kicks, possessions, robot, run,
     };
-    use crate::events::{PossessionEnd, PossessionStart};
+    use crate::events::{Event, PossessionEnd, PossessionStart};
     use nalgebra::Vector2;
 
     #[test]
@@ -526,32 +526,23 @@ mod tests {
         );
     }
 
-    /// The first frame (60 Hz) at which A's 4 m/s kick along +x (`kicked_ball`) would be past
-    /// the front of a robot at (`x`, 0): the ball is put on that front then.
-    fn arrival(x: f64) -> f64 {
-        let front = x - 0.1115;
-        (0..600)
+    /// A passes along +x at 4 m/s (`kicked_ball`) to B, 2 m ahead facing it, until the first
+    /// frame (60 Hz) at which the ball would be past B's front; from then on the ball is
+    /// `after(time since, front x)`. Returns the events and that frame's time.
+    fn pass_to_b(
+        end_after: f64,
+        after: impl Fn(f64, f64) -> (f64, f64, f64, f64),
+    ) -> (Vec<Event>, f64) {
+        let front = 2.0 - 0.1115;
+        let arrive = (0..600)
             .map(|k| f64::from(k) * DT)
             .find(|&t| kicked_ball(t).0 >= front)
-            .unwrap()
-    }
-
-    #[test]
-    fn a_pass_that_bounces_off_the_dribbler_is_not_received() {
-        // The ball reaches teammate B's dribbler and comes straight back off it at 0.8 m/s,
-        // out of B's keep margin after three frames, and rests 0.32 m in front of it: B
-        // touched it and never had it, a deflection. (A single frame on the dribbler used to
-        // count as a reception.)
-        let front = 2.0 - 0.1115;
-        let arrive = arrival(2.0);
-        let events = run(arrive + 2.5, |t| {
-            let back = (t - arrive).clamp(0.0, 0.4);
+            .unwrap();
+        let events = run(arrive + end_after, |t| {
             let ball = if t < arrive {
                 kicked_ball(t)
-            } else if back < 0.4 {
-                (front - 0.8 * back, 0.0, -0.8, 0.0)
             } else {
-                (front - 0.32, 0.0, 0.0, 0.0)
+                after(t - arrive, front)
             };
             frame(
                 t,
@@ -562,6 +553,22 @@ mod tests {
                 ],
                 true,
             )
+        });
+        (events, arrive)
+    }
+
+    #[test]
+    fn a_pass_that_bounces_off_the_dribbler_is_not_received() {
+        // The ball reaches teammate B's dribbler and comes straight back off it at 0.8 m/s,
+        // out of B's keep margin after three frames, and rests 0.32 m in front of it: B
+        // touched it and never had it, a deflection. (A single frame on the dribbler used to
+        // count as a reception.)
+        let (events, _) = pass_to_b(2.5, |since, front| {
+            if since < 0.4 {
+                (front - 0.8 * since, 0.0, -0.8, 0.0)
+            } else {
+                (front - 0.32, 0.0, 0.0, 0.0)
+            }
         });
         let kick = kicks(&events);
         assert_eq!(kick.len(), 1, "{kick:?}");
@@ -577,26 +584,13 @@ mod tests {
         // B stops the ball on its dribbler and kicks it back along −x at 3 m/s two frames
         // later, before the reception's 0.1 s hold is over: the pass was completed when the
         // ball reached B, and B's possession starts there.
-        let front = 2.0 - 0.1115;
-        let arrive = arrival(2.0);
-        let fired = arrive + 2.0 * DT;
-        let events = run(fired + 1.0, |t| {
-            let ball = if t < arrive {
-                kicked_ball(t)
-            } else if t < fired {
+        let fired = 2.0 * DT;
+        let (events, arrive) = pass_to_b(1.0 + fired, |since, front| {
+            if since < fired {
                 (front, 0.0, 0.0, 0.0)
             } else {
-                (front - 3.0 * (t - fired), 0.0, -3.0, 0.0)
-            };
-            frame(
-                t,
-                ball,
-                vec![
-                    robot(A, 0.0, 0.0, 0.0),
-                    robot(B, 2.0, 0.0, std::f64::consts::PI),
-                ],
-                true,
-            )
+                (front - 3.0 * (since - fired), 0.0, -3.0, 0.0)
+            }
         });
         let kick = kicks(&events);
         assert_eq!(kick.len(), 2, "{kick:?}");

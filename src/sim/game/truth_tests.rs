@@ -87,16 +87,22 @@ fn facts<'a>(
     }
 }
 
-#[test]
-fn a_pass_the_teammate_takes_on_its_dribbler_is_completed() {
+/// A recorder that saw blue 1 pass to blue 2 at 1 s (yellow 1 3 m behind) and the ball leave:
+/// 0.17 m from blue 1 after one frame (beyond the 0.16 m).
+fn passed() -> TruthRecorder {
     let mut r = TruthRecorder::new(EventConfig::default(), LabelConfig::default());
     let d = [pass_decision(1.0)];
     r.push(
         &frame(1.0, 0.1, 0.0, -3.0),
         facts(&[B1], &[kick(1.0)], &[], &d),
     );
-    // The ball leaves: 0.17 m from blue 1 after one frame (beyond the 0.16 m).
     r.push(&frame(1.02, 0.17, 2.5, -3.0), facts(&[], &[], &[], &[]));
+    r
+}
+
+#[test]
+fn a_pass_the_teammate_takes_on_its_dribbler_is_completed() {
+    let mut r = passed();
     // At blue 2's front 0.8 s later, on its bar, and kept there for the events' 0.1 s.
     r.push(&frame(1.8, 1.9, 1.0, -3.0), facts(&[B2], &[], &[B2], &[]));
     for t in [1.85, 1.9] {
@@ -123,13 +129,7 @@ fn a_pass_that_comes_straight_off_the_teammates_bar_is_deflected() {
     // As above, but the ball is on blue 2's bar for one frame only and comes back off it at
     // 1 m/s, out of its reach, to rest 0.5 m in front of it: blue 2 touched it and never
     // controlled it, as the labeller reads it (events' `reception_hold_s`).
-    let mut r = TruthRecorder::new(EventConfig::default(), LabelConfig::default());
-    let d = [pass_decision(1.0)];
-    r.push(
-        &frame(1.0, 0.1, 0.0, -3.0),
-        facts(&[B1], &[kick(1.0)], &[], &d),
-    );
-    r.push(&frame(1.02, 0.17, 2.5, -3.0), facts(&[], &[], &[], &[]));
+    let mut r = passed();
     r.push(&frame(1.8, 1.9, 1.0, -3.0), facts(&[B2], &[], &[B2], &[]));
     r.push(&frame(1.85, 1.85, -1.0, -3.0), facts(&[], &[], &[], &[]));
     let mut t = 1.9;
@@ -223,13 +223,7 @@ fn out_beside_the_goal() -> Frame {
 
 #[test]
 fn a_pass_an_opponent_touches_and_that_then_leaves_the_field_is_deflected() {
-    let mut r = TruthRecorder::new(EventConfig::default(), LabelConfig::default());
-    let d = [pass_decision(1.0)];
-    r.push(
-        &frame(1.0, 0.1, 0.0, -3.0),
-        facts(&[B1], &[kick(1.0)], &[], &d),
-    );
-    r.push(&frame(1.02, 0.17, 2.5, -3.0), facts(&[], &[], &[], &[]));
+    let mut r = passed();
     // Yellow 1 grazes it without control, then the ball is out over the +x goal line
     // beside the goal (1.5 m off centre, beyond the 0.5 m half mouth).
     r.push(&frame(1.5, 1.2, 2.0, -3.0), facts(&[Y1], &[], &[], &[]));
@@ -244,20 +238,11 @@ fn a_pass_an_opponent_touches_and_that_then_leaves_the_field_is_deflected() {
 fn a_pass_an_opponent_deflects_into_the_goal_is_a_goal() {
     // As above, but the ball goes in between the posts of the goal blue attacks (+x): a
     // goal, as the events count any kick that ends in the attacked goal.
-    let mut r = TruthRecorder::new(EventConfig::default(), LabelConfig::default());
-    let d = [pass_decision(1.0)];
-    r.push(
-        &frame(1.0, 0.1, 0.0, -3.0),
-        facts(&[B1], &[kick(1.0)], &[], &d),
-    );
-    r.push(&frame(1.02, 0.17, 2.5, -3.0), facts(&[], &[], &[], &[]));
+    let mut r = passed();
     r.push(&frame(1.5, 1.2, 2.0, -3.0), facts(&[Y1], &[], &[], &[]));
     r.push(&frame(3.0, 4.53, 1.0, -3.0), facts(&[], &[], &[], &[]));
     let k = &r.finish().kicks[0];
-    assert_eq!(
-        (k.outcome, k.receiver),
-        (Some(KickOutcome::Goal), Some(Y1))
-    );
+    assert_eq!((k.outcome, k.receiver), (Some(KickOutcome::Goal), Some(Y1)));
 }
 
 #[test]
