@@ -556,10 +556,9 @@ mod tests {
         let mut a = robot(A, x, 0.0, 0.0);
         a.vel.x = v_robot;
         let front = -0.5 + v_robot * 0.5 + 0.1115;
-        let ball = match sliding(t, 0.5, v_ball) {
-            (_, _, 0.0, _) if t < 0.5 => (front, 0.0, 0.0, 0.0),
-            (bx, y, v, vy) => (bx - 0.1115 + front, y, v, vy),
-        };
+        // `sliding` starts the ball at A's resting front (0.1115, 0); shift it to where A is.
+        let (bx, y, v, vy) = sliding(t, 0.5, v_ball);
+        let ball = (bx - 0.1115 + front, y, v, vy);
         frame(t, ball, vec![a], true)
     }
 
