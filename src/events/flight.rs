@@ -8,8 +8,9 @@
 //!   gains it on its dribbler and keeps it there (within the keep margin) for
 //!   [`EventConfig::reception_hold_s`], or the ball it touched comes to rest within its reach
 //!   within [`EventConfig::reception_window_s`]. A ball that reaches a dribbler and bounces
-//!   or rolls off sooner was touched, not received. The reception time is that robot's first touch. A
-//!   touch that does not control the ball (the ball goes on) is a deflection: the path goes on.
+//!   or rolls off sooner was touched, not received. The reception time is that robot's first
+//!   touch. A touch that does not control the ball (the ball goes on) is a deflection: the
+//!   path goes on.
 //! - **Outcome** ([`KickOutcome`]): by the team of the robot that controlled the ball; when
 //!   nobody did, `goal`, `missed` (shots), `out` or `stopped`, except that a path deflected on
 //!   the way and then ending uncontrolled is `deflected` (for shots: `saved` or `blocked` by the
@@ -41,14 +42,23 @@ pub struct Flight {
     undecided: Option<Undecided>,
     /// A robot that touched the ball and may be controlling it, and when it touched.
     contact: Option<(RobotKey, Moment)>,
-    /// A robot that gained the ball on its dribbler, when it first touched it and when it
-    /// gained it: it controls the ball once it has kept it for
-    /// [`EventConfig::reception_hold_s`].
-    holding: Option<(RobotKey, Moment, f64)>,
-    /// The last robot whose hold broke before it controlled the ball, and its first touch.
-    released: Option<(RobotKey, Moment)>,
+    /// The last robot that gained the ball on its dribbler before anybody controlled it.
+    gain: Option<Gain>,
     /// The first robot that touched the ball without controlling it.
     deflected_by: Option<RobotKey>,
+}
+
+/// A robot that gained a ball in flight on its dribbler: it controls the ball once it has
+/// kept it there for [`EventConfig::reception_hold_s`].
+#[derive(Clone, Copy, Debug)]
+struct Gain {
+    robot: RobotKey,
+    /// Its first touch (the reception time if it controls the ball).
+    since: Moment,
+    /// When it gained the ball.
+    gained_s: f64,
+    /// Whether it still keeps the ball (within the keep margin).
+    keeps: bool,
 }
 
 /// What a frame did to a ball in flight.
@@ -73,8 +83,7 @@ impl Flight {
             kick,
             rest_since_s: None,
             contact: None,
-            holding: None,
-            released: None,
+            gain: None,
             deflected_by: None,
         }
     }
@@ -87,11 +96,7 @@ impl Flight {
     /// before [`EventConfig::reception_hold_s`] was over, or has not yet: a receiver that
     /// kicks again at once (its kick is confirmed only once the ball has left it).
     pub fn gained_by(&self, robot: RobotKey) -> Option<Moment> {
-        self.holding
-            .map(|(holder, since, _)| (holder, since))
-            .or(self.released)
-            .filter(|(holder, _)| *holder == robot)
-            .map(|(_, since)| since)
+        self.gain.filter(|g| g.robot == robot).map(|g| g.since)
     }
 
     /// Takes the next frame: its contacts, and the ball's position and speed.
@@ -108,8 +113,7 @@ impl Flight {
         // recognise a chip seen by one camera only after the ball has passed its apex. A ball
         // a robot has gained on its dribbler is no longer this kick's flight: what it does
         // next (a chip of its own) is not this kick's height.
-        if self.holding.is_none()
-            && self.released.is_none()
+        if self.gain.is_none()
             && let Some(ball) = frame.ball
             && let Some(height) = ball.height_m
         {
@@ -151,15 +155,21 @@ impl Flight {
         let blind = ball.t_s - self.kick.t_s < config.kicker_blind_s;
         let eligible = |c: &&Contact| !(blind && c.robot == kicker);
         let closest = |a: &&Contact, b: &&Contact| a.distance_m.total_cmp(&b.distance_m);
-        if let Some((robot, since, gained_s)) = self.holding {
-            if found.iter().any(|c| c.robot == robot && c.holds_to_keep) {
-                return (ball.t_s - gained_s >= config.reception_hold_s - 1e-9)
-                    .then_some(FlightStep::Received(robot, since));
+        let kept = |gain: Gain| {
+            (ball.t_s - gain.gained_s >= config.reception_hold_s - 1e-9)
+                .then_some(FlightStep::Received(gain.robot, gain.since))
+        };
+        if let Some(gain) = self.gain.as_mut().filter(|g| g.keeps) {
+            if found
+                .iter()
+                .any(|c| c.robot == gain.robot && c.holds_to_keep)
+            {
+                return kept(*gain);
             }
             // The ball came off its dribbler before the robot had it under control: the
             // touch was a deflection, and the path goes on.
-            self.holding = None;
-            self.released = Some((robot, since));
+            gain.keeps = false;
+            let robot = gain.robot;
             self.contact = None;
             self.deflected_by.get_or_insert(robot);
         }
@@ -173,14 +183,17 @@ impl Flight {
                 Some((robot, since)) if robot == holder.robot => since,
                 _ => ball,
             };
-            if config.reception_hold_s <= 0.0 {
-                return Some(FlightStep::Received(holder.robot, since));
-            }
-            self.holding = Some((holder.robot, since, ball.t_s));
+            let gain = Gain {
+                robot: holder.robot,
+                since,
+                gained_s: ball.t_s,
+                keeps: true,
+            };
+            self.gain = Some(gain);
             // The path the target is read from ends here, whether or not the robot goes on
             // to control the ball.
             self.decide(config);
-            return None;
+            return kept(gain);
         }
         if let Some((robot, since)) = self.contact {
             let reach = frame.geometry.max_robot_radius_m

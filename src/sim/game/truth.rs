@@ -8,11 +8,11 @@
 //!   robot other than the kicker (blind for `kicker_blind_s` while the ball leaves it) that
 //!   *controls* the ball — it had it on its dribbler bar and the ball stayed within its reach
 //!   (the events' keep margin) for their `reception_hold_s`, or the ball it touched rests
-//!   within its reach within `reception_window_s` — ends the path (a robot already touching the ball when
-//!   it was fired counts only once it has let go), completed (a teammate) or intercepted
-//!   (an opponent; for shots saved by the goalkeeper or blocked); a ball out is out (shots:
-//!   missed), and any kick into the goal its team attacks (a deflected pass too) a goal, a
-//!   ball at rest for `rest_timeout_s` or a stoppage is
+//!   within its reach within `reception_window_s` — ends the path (a robot already touching
+//!   the ball when it was fired counts only once it has let go), completed (a teammate) or
+//!   intercepted (an opponent; for shots saved by the goalkeeper or blocked); a ball out is
+//!   out (shots: missed), and any kick into the goal its team attacks (a deflected pass too) a
+//!   goal, a ball at rest for `rest_timeout_s` or a stoppage is
 //!   stopped; a touch without control before either is a deflection — the events' outcome
 //!   definitions (`docs/labels.md`) applied to the true contacts;
 //! - **possessions**: the events' own possession detector run on the true frames, so a
@@ -387,21 +387,24 @@ impl TruthRecorder {
             + truth.geometry.ball_radius_m
             + self.events.hold_keep_margin_m;
         let resting = ball.vel.norm() < self.events.ball_rest_speed_mps;
-        // On the bar, and kept within reach since (the labeller's keep margin, on the true
-        // positions): the engine's bar contact itself comes and goes while a ball settles.
+        // Within reach: the labeller's keep margin, on the true positions. A robot on the bar
+        // holds the ball while it stays within reach (the engine's bar contact itself comes
+        // and goes while a ball settles); a touch controls a ball that rests within reach.
         let within = |r: RobotKey| {
             truth
                 .robot(r)
                 .is_some_and(|s| (s.pos - ball.pos).norm() <= reach)
         };
-        flight.on_bar_since = match flight.on_bar_since {
-            Some((held, since)) if within(held) => Some((held, since)),
-            _ => on_bar
-                .iter()
-                .copied()
-                .find(|r| counts(r))
-                .map(|r| (r, truth.t_s)),
-        };
+        flight.on_bar_since = flight
+            .on_bar_since
+            .filter(|(held, _)| within(*held))
+            .or_else(|| {
+                on_bar
+                    .iter()
+                    .copied()
+                    .find(|r| counts(r))
+                    .map(|r| (r, truth.t_s))
+            });
         let kept = flight.on_bar_since.and_then(|(r, since)| {
             (truth.t_s - since >= self.events.reception_hold_s - 1e-9).then_some(r)
         });
@@ -410,11 +413,7 @@ impl TruthRecorder {
                 .touched
                 .iter()
                 .find(|(r, t)| {
-                    resting
-                        && truth.t_s - t <= self.events.reception_window_s
-                        && truth
-                            .robot(*r)
-                            .is_some_and(|s| (s.pos - ball.pos).norm() <= reach)
+                    resting && truth.t_s - t <= self.events.reception_window_s && within(*r)
                 })
                 .map(|(r, _)| *r)
         });
