@@ -80,9 +80,15 @@ fn a_short_validate_reports_every_field_and_its_recording_opens_everywhere() {
     // Every SDA tick of the game is compared: half a minute of play has thousands.
     assert!(report["frames_compared"].as_u64().unwrap() > 600);
     assert!(report["possessions_true"].as_u64().unwrap() >= 1);
-    // Two teams × (four skills + overall) × four columns, both tables having both teams.
+    // (four skills + overall) × four columns for every team with a possession in either
+    // table (half a minute may give one team none).
     let cells = report["table1_cells"].as_u64().unwrap();
-    assert_eq!(cells, 40);
+    let rows = report["table1"].as_array().unwrap();
+    let teams: std::collections::BTreeSet<&str> =
+        rows.iter().map(|c| c["team"].as_str().unwrap()).collect();
+    assert!(!teams.is_empty());
+    assert_eq!(cells, 20 * teams.len() as u64);
+    assert_eq!(rows.len() as u64, cells);
     assert!(report["table1_cells_within"].as_u64().unwrap() <= cells);
     let met = report["targets"]
         .as_array()

@@ -231,7 +231,12 @@ impl Teams {
         if referee.stopped {
             self.stop_jobs();
             for robot in &frame.robots {
-                let spot = self.restart_spot_of(frame, robot, referee);
+                let spot = round_the_ball(
+                    robot.pos,
+                    ball.pos,
+                    self.restart_spot_of(frame, robot, referee),
+                    KEEP_AWAY_M,
+                );
                 commands.push(behaviour::go_to(
                     frame,
                     robot.key,
@@ -610,7 +615,8 @@ impl Teams {
                     nearest(&field, ball) == Some(robot.key)
                 } =>
             {
-                ball - Vector2::new(s, 0.0) * KICKER_WAIT_M
+                // The rules keep the kicker 0.5 m away too until the free kick is given.
+                ball - Vector2::new(s, 0.0) * KEEP_AWAY_M
             }
             _ => {
                 let away = robot.pos - ball;
@@ -622,6 +628,31 @@ impl Teams {
             }
         }
     }
+}
+
+/// Where a robot at `from` heads for `spot` during a stoppage without coming nearer the ball
+/// than `clearance` (the rules' 0.5 m during STOP): the spot when the straight way keeps that
+/// far from the ball (or the spot itself is nearer, as a kick-off's kicker's is); straight
+/// out first when the robot is inside the clearance; else a quarter turn round the ball, the
+/// shorter way toward the spot.
+fn round_the_ball(
+    from: Vector2<f64>,
+    ball: Vector2<f64>,
+    spot: Vector2<f64>,
+    clearance: f64,
+) -> Vector2<f64> {
+    let keep = clearance.min((spot - ball).norm());
+    let way = spot - from;
+    let along = ((ball - from).dot(&way) / way.norm_squared().max(1e-12)).clamp(0.0, 1.0);
+    if (from + way * along - ball).norm() >= keep - 1e-3 {
+        return spot;
+    }
+    let out = (from - ball).try_normalize(1e-9).unwrap_or(Vector2::x());
+    if (from - ball).norm() < keep - 1e-3 {
+        return ball + out * keep;
+    }
+    let side = (out.x * (spot - ball).y - out.y * (spot - ball).x).signum();
+    ball + Vector2::new(-out.y, out.x) * side * clearance
 }
 
 fn nearest(robots: &[&RobotState], point: Vector2<f64>) -> Option<RobotKey> {
@@ -669,6 +700,31 @@ fn open_area(frame: &Frame, rank: usize, s: f64) -> Area {
 mod tests {
     use super::*;
     use crate::world::Division;
+
+    #[test]
+    fn a_stoppage_spot_is_reached_round_the_ball_never_through_it() {
+        let v = Vector2::new;
+        let ball = v(0.0, 0.0);
+        // The way passes 0.7 m from the ball: straight there.
+        assert_eq!(
+            round_the_ball(v(-1.0, 0.7), ball, v(1.0, 0.7), 0.6),
+            v(1.0, 0.7)
+        );
+        // A free kick's taker on the far side of the ball, just above the line, its spot
+        // 0.6 m behind the ball: a quarter turn round the ball, the shorter way (over the
+        // top), 0.6 m out.
+        let via = round_the_ball(v(0.6, 0.01), ball, v(-0.6, 0.0), 0.6);
+        assert!((via.norm() - 0.6).abs() < 1e-9, "{via}");
+        assert!(via.x.abs() < 0.02 && via.y > 0.0, "{via}");
+        // Inside the 0.6 m: straight out first.
+        let out = round_the_ball(v(0.1, 0.0), ball, v(-0.6, 0.0), 0.6);
+        assert!((out - v(0.6, 0.0)).norm() < 1e-9, "{out}");
+        // A kick-off's kicker, whose spot is 0.25 m from the ball, goes there straight.
+        assert_eq!(
+            round_the_ball(v(-1.0, 0.0), ball, v(-0.25, 0.0), 0.6),
+            v(-0.25, 0.0)
+        );
+    }
 
     #[test]
     fn kickoff_spots_keep_every_robot_in_its_half_and_defenders_outside_the_circle() {
