@@ -2,7 +2,8 @@
 //!
 //! - **Target**: decided from the first [`EventConfig::kick_target_window_s`] of the path (the
 //!   fitted line of the ball and where the robots are and go then; see
-//!   [`super::kick_target`]), or when the path ends earlier.
+//!   [`super::kick_target`]), or earlier when another robot first touches the ball (the
+//!   line it was kicked along is the one before that touch) or the path ends.
 //! - **Reception**: the path ends at the first robot other than the kicker (which is ignored
 //!   for [`EventConfig::kicker_blind_s`] while the ball leaves it) that *controls* the ball: it
 //!   gains it on its dribbler and keeps it there (within the keep margin) for
@@ -218,6 +219,9 @@ impl Flight {
                 .min_by(closest)
         {
             self.contact = Some((toucher.robot, ball));
+            // What the kick was aimed at is read from the path before anyone else touched
+            // the ball, as at a gain above.
+            self.decide(config);
         }
         None
     }
@@ -649,6 +653,41 @@ mod tests {
         assert!((kick[0].t_end_s - arrive).abs() <= DT + 1e-9);
         let p = possessions(&events);
         assert_eq!((p[1].robot, p[1].start), (B, PossessionStart::Received));
+    }
+
+    #[test]
+    fn the_target_comes_from_the_path_before_anyone_else_touched_the_ball() {
+        // A passes along +x at 3 m/s to B, 1.5 m ahead on the line. The ball grazes the back
+        // of opponent C (facing away), 0.1 m beside the line 0.6 m ahead, after 0.16 s and
+        // goes off at (1.5, −2) m/s. The target decided over the whole 0.15 s would read a
+        // line bent by C's touch, which misses B; what A aimed at is the line up to C: a
+        // pass to B, deflected by C.
+        let graze = 0.5 + (0.6 - 0.1115) / 3.0;
+        let events = run(3.0, |t| {
+            let ball = if t < 0.5 {
+                (0.1115, 0.0, 0.0, 0.0)
+            } else if t < graze {
+                (0.1115 + 3.0 * (t - 0.5), 0.0, 3.0, 0.0)
+            } else if t < graze + 0.4 {
+                let since = t - graze;
+                (0.6 + 1.5 * since, -2.0 * since, 1.5, -2.0)
+            } else {
+                (1.2, -0.8, 0.0, 0.0)
+            };
+            let robots = vec![
+                robot(A, 0.0, 0.0, 0.0),
+                robot(B, 1.5, 0.0, std::f64::consts::PI),
+                robot(C, 0.6, 0.1, std::f64::consts::FRAC_PI_2),
+            ];
+            frame(t, ball, robots, true)
+        });
+        let kick = kicks(&events);
+        assert_eq!(kick.len(), 1, "{kick:?}");
+        assert_eq!(
+            (kick[0].target, kick[0].intended_receiver, kick[0].outcome),
+            (KickTarget::Pass, Some(B), KickOutcome::Deflected),
+            "{kick:?}"
+        );
     }
 
     #[test]
