@@ -5,7 +5,9 @@
 //! 2. **Kicker**: of the robots that touched or held the ball within the last
 //!    [`EventConfig::kick_contact_memory_s`], one that stands behind the ball on its path
 //!    (within [`EventConfig::kicker_distance_m`] of the backward ray) and faces the ball's
-//!    direction (within [`EventConfig::kick_heading_tolerance_rad`]); of several, the one
+//!    direction (within [`EventConfig::kick_heading_tolerance_rad`]), and had the ball on its
+//!    front before the rise (TIGERs' `InFrontValidator` zone: [`FRONT_MIN_AHEAD_M`] ahead,
+//!    [`FRONT_HALF_WIDTH_M`] to the side there, widening at 45°); of several, the one
 //!    nearest to the backward ray, whose front the ball came from. An opponent pressing beside
 //!    the ball touches it too but is off its path, so it does not hide the kicker. If no
 //!    toucher fits, the rise is no kick (a held ball's jitter, a ball squeezed between two
@@ -20,6 +22,10 @@
 //!    after the rise suffice (a kick into a robot standing 0.1–0.2 m in front of the kicker is
 //!    a kick, blocked at once). A single-sample spike, a camera seam's alternation and a
 //!    dribbled ball fail: each comes back on its second sample or never leaves the front.
+//!    A ball that came in against the kicker's front must leave it faster, relative to the
+//!    kicker and along its heading, than it could bounce off ([`REBOUND_RESTITUTION`] times
+//!    the speed it came in with): a pass that meets a receiver driving into it bounces back
+//!    fast over the ground with no kick.
 //! 4. **Speed and time**: a least-squares line through the ball positions of the confirmation
 //!    window gives the speed, corrected to the kick time by the sliding deceleration; the kick
 //!    time is when that line leaves the kicker's front (robot radius + ball radius). The line
@@ -53,6 +59,20 @@ const DISTANCE_NOISE_M: f64 = 0.005;
 /// of the window exactly when a source's velocity takes two frames to rise.
 const WINDOW_JITTER_S: f64 = 0.5 / 60.0;
 
+/// The largest coefficient of restitution of a ball against a robot: 0.5–0.6 against the
+/// hull, 0.1–0.2 against the front plate (`simulators.md` §5, measured values of the open
+/// simulators). A ball that meets a robot leaves it, relative to the robot and across its
+/// front, at most this fraction of the speed it came in with; a faster ball got its speed from
+/// the kicker.
+const REBOUND_RESTITUTION: f64 = 0.6;
+
+/// The zone in front of a robot from which its kicker can strike the ball (TIGERs'
+/// `InFrontValidator`): the ball's centre at least this far (m) ahead of the robot's centre
+/// along its heading...
+const FRONT_MIN_AHEAD_M: f64 = 0.07;
+/// ... and at most this far (m) to the side there, widening by 1 m per m further ahead.
+const FRONT_HALF_WIDTH_M: f64 = 0.04;
+
 /// A kick as first seen.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct KickStart {
@@ -76,15 +96,20 @@ struct Pending {
     /// The kicker's centre and heading at the onset.
     kicker_pos: Vector2<f64>,
     kicker_theta_rad: f64,
+    kicker_vel: Vector2<f64>,
+    /// The fastest (m/s) a ball that came in as this one did could bounce off the kicker's
+    /// front, relative to the kicker along its heading.
+    rebound_mps: f64,
     /// The ball's sliding deceleration (m/s²) from the stream's geometry: corrects the fitted
     /// speed back to the kick.
     slide_decel_mps2: f64,
 }
 
-/// The recent ball speeds and contacts, the kick being confirmed and the last kick.
+/// The recent ball samples and contacts, the kick being confirmed and the last kick.
 #[derive(Debug)]
 pub struct KickDetector {
-    speeds: VecDeque<(f64, f64)>,
+    /// The ball over the onset window: time, position, velocity.
+    window: VecDeque<(f64, Vector2<f64>, Vector2<f64>)>,
     /// Robots that touched or held the ball recently: (time, robot).
     contacts: VecDeque<(f64, RobotKey)>,
     previous_ball: Option<Vector2<f64>>,
@@ -95,7 +120,7 @@ pub struct KickDetector {
 impl Default for KickDetector {
     fn default() -> Self {
         KickDetector {
-            speeds: VecDeque::new(),
+            window: VecDeque::new(),
             contacts: VecDeque::new(),
             previous_ball: None,
             pending: None,
@@ -138,29 +163,35 @@ impl KickDetector {
             self.contacts.pop_front();
         }
         let speed = ball.vel.norm();
-        self.speeds.push_back((t, speed));
+        self.window.push_back((t, ball.pos, ball.vel));
         while self
-            .speeds
+            .window
             .front()
-            .is_some_and(|(ts, _)| t - ts > config.kick_window_s + WINDOW_JITTER_S)
+            .is_some_and(|(ts, _, _)| t - ts > config.kick_window_s + WINDOW_JITTER_S)
         {
-            self.speeds.pop_front();
+            self.window.pop_front();
         }
         if let Some(pending) = self.pending.take() {
             return self.confirm(pending, frame, ball, &found, config);
         }
-        let slowest = self
-            .speeds
+        // The ball before the rise: the slowest sample of the window.
+        let &(t_before, at_before, v_before) = self
+            .window
             .iter()
-            .map(|(_, s)| *s)
-            .fold(f64::INFINITY, f64::min);
+            .min_by(|a, b| a.2.norm().total_cmp(&b.2.norm()))?;
+        let slowest = v_before.norm();
         if speed >= config.kick_min_speed_mps
             && speed <= config.kick_max_speed_mps
             && speed - slowest >= config.kick_speed_jump_mps
             && t - self.last_kick_s >= config.kick_refractory_s
-            && let Some(kicker) = self.kicker(frame, ball, config)
+            && let Some(kicker) = self.kicker(frame, ball, (t_before, at_before), config)
             && let Some(state) = frame.robot(kicker)
         {
+            // The ball as it was before the rise (the oldest velocity of the onset window),
+            // relative to the kicker, coming in against its front.
+            let heading = Vector2::new(state.theta_rad.cos(), state.theta_rad.sin());
+            let before = self.window.front().map_or(ball.vel, |(_, _, v)| *v);
+            let approach = -(before - state.vel).dot(&heading);
             self.pending = Some(Pending {
                 kicker,
                 onset: Moment {
@@ -172,6 +203,8 @@ impl KickDetector {
                 distance_m: (ball.pos - state.pos).norm(),
                 kicker_pos: state.pos,
                 kicker_theta_rad: state.theta_rad,
+                kicker_vel: state.vel,
+                rebound_mps: REBOUND_RESTITUTION * approach.max(0.0),
                 slide_decel_mps2: frame.geometry.ball_model.acc_slide_mps2,
             });
         }
@@ -189,14 +222,14 @@ impl KickDetector {
         let start = fit(&pending, config)?;
         self.last_kick_s = pending.onset.t_s;
         self.contacts.clear();
-        self.speeds.clear();
+        self.window.clear();
         Some(start)
     }
 
-    /// Forgets the recent speeds, contacts and any rise being confirmed (a stoppage, the ball
+    /// Forgets the recent ball samples, contacts and any rise being confirmed (a stoppage, the ball
     /// out, a recording gap): the next rise starts afresh.
     pub fn reset(&mut self) {
-        self.speeds.clear();
+        self.window.clear();
         self.contacts.clear();
         self.previous_ball = None;
         self.pending = None;
@@ -207,14 +240,36 @@ impl KickDetector {
     /// the ball's backward path when several do. A robot beside the ball that touched it too
     /// (an opponent pressing the dribbler, or running alongside it) is off the line the ball
     /// came along, so it does not hide the robot whose front sent it; a robot that never
-    /// touched the ball is never the kicker.
-    fn kicker(&self, frame: &Frame, ball: &BallState, config: &EventConfig) -> Option<RobotKey> {
+    /// touched the ball is never the kicker, nor one that had it beside its front (a ball
+    /// squeezed out past its corner) rather than on it at `before` (time, ball position).
+    fn kicker(
+        &self,
+        frame: &Frame,
+        ball: &BallState,
+        before: (f64, Vector2<f64>),
+        config: &EventConfig,
+    ) -> Option<RobotKey> {
         let direction = ball.vel.try_normalize(1e-9)?;
         let mut best: Option<(f64, RobotKey)> = None;
         for &(_, key) in &self.contacts {
             let Some(robot) = frame.robot(key) else {
                 continue;
             };
+            // The ball was on the robot's front before the rise: where it was then, seen from
+            // where the robot was then.
+            let on_front = {
+                let (t_before, p) = before;
+                let then = robot.pos - robot.vel * (frame.t_s - t_before);
+                let (cos, sin) = (robot.theta_rad.cos(), robot.theta_rad.sin());
+                let rel = p - then;
+                let ahead = rel.x * cos + rel.y * sin;
+                let side = (rel.y * cos - rel.x * sin).abs();
+                ahead >= FRONT_MIN_AHEAD_M
+                    && side <= FRONT_HALF_WIDTH_M + (ahead - FRONT_MIN_AHEAD_M)
+            };
+            if !on_front {
+                continue;
+            }
             let rel = robot.pos - ball.pos;
             let back = -rel.dot(&direction);
             let lateral = (rel + direction * back).norm();
@@ -281,8 +336,8 @@ impl KickDetector {
         let start = fit(&pending, config)?;
         self.last_kick_s = pending.onset.t_s;
         self.contacts.clear();
-        self.speeds.clear();
-        self.speeds.push_back((t, ball.vel.norm()));
+        self.window.clear();
+        self.window.push_back((t, ball.pos, ball.vel));
         Some(start)
     }
 }
@@ -325,6 +380,15 @@ fn fit(pending: &Pending, config: &EventConfig) -> Option<KickStart> {
         .min(pending.onset.t_s)
         .max(pending.onset.t_s - config.kick_contact_memory_s);
     let speed = v_mean + pending.slide_decel_mps2 * (t_mean - t_kick);
+    // A ball that came in fast and left no faster than it could bounce off the robot's front
+    // (a pass meeting a receiver that drives into it) got no speed from a kicker.
+    let heading = Vector2::new(
+        pending.kicker_theta_rad.cos(),
+        pending.kicker_theta_rad.sin(),
+    );
+    if (direction * speed - pending.kicker_vel).dot(&heading) <= pending.rebound_mps {
+        return None;
+    }
     let ns_kick = pending.onset.log_time_ns - ((pending.onset.t_s - t_kick) * 1e9).round() as i64;
     Some(KickStart {
         kicker: pending.kicker,
@@ -341,6 +405,7 @@ mod tests {
     use super::*;
     use crate::events::scenes::{A, B, C, DT, frame, robot};
     use crate::world::RobotState;
+    use std::f64::consts::FRAC_PI_2;
 
     /// Runs the kick detector alone over frames at 60 Hz from 0 to `end` s.
     fn starts(end: f64, scene: impl Fn(f64) -> Frame) -> Vec<KickStart> {
@@ -579,6 +644,58 @@ mod tests {
             "{}",
             found[0].vel.norm()
         );
+    }
+
+    /// A drives along +x at 1.5 m/s and meets, at 0.5 s, a ball coming the other way at
+    /// 1.5 m/s; from then on the ball leaves A's front along +x at `v_out` over the ground.
+    fn meeting_a_pass(t: f64, v_out: f64) -> Frame {
+        let x = -0.5 + 1.5 * t;
+        let mut a = robot(A, x, 0.0, 0.0);
+        a.vel.x = 1.5;
+        let contact = 0.25 + 0.1115;
+        let ball = if t < 0.5 {
+            (contact - 1.5 * (t - 0.5), 0.0, -1.5, 0.0)
+        } else {
+            (contact + v_out * (t - 0.5), 0.0, v_out, 0.0)
+        };
+        frame(t, ball, vec![a], true)
+    }
+
+    #[test]
+    fn a_pass_bouncing_off_a_robot_driving_into_it_is_no_kick() {
+        // It comes in at 3 m/s relative to A. Bounced off at e = 0.5 it leaves at 1.5 m/s
+        // relative to A, 3 m/s over the ground: a jump of 1.5 m/s, and faster than a kick's
+        // 1 m/s relative to A, but no faster than a bounce (0.6 × 3 = 1.8 m/s).
+        let found = starts(1.0, |t| meeting_a_pass(t, 3.0));
+        assert!(found.is_empty(), "{found:?}");
+        // Kicked at once at 3 m/s relative to A (4.5 m/s over the ground), it is a kick.
+        let found = starts(1.0, |t| meeting_a_pass(t, 4.5));
+        assert_eq!(found.len(), 1, "{found:?}");
+        assert_eq!(found[0].kicker, A);
+    }
+
+    #[test]
+    fn a_ball_squeezed_out_past_a_robots_front_corner_is_not_its_kick() {
+        // C holds the ball on its dribbler, facing −y; A's front corner presses it, 61 mm
+        // ahead of A's centre and 87 mm to its side (outside the zone a kicker strikes, 40 mm
+        // wide at 70 mm ahead), touching A's hull. At 0.5 s the ball squirts out at 2.5 m/s
+        // 16° off A's heading: within 45° of it, and A's centre lies 0.1 m from its backward
+        // path. Off A's dribbler (0.1115 m ahead) the same ball is A's kick.
+        let squeezed = |start: (f64, f64)| {
+            let (c, s) = ((-16f64).to_radians().cos(), (-16f64).to_radians().sin());
+            starts(1.0, |t| {
+                let (x, _, v, _) = sliding(t, 0.5, 2.5);
+                let along = x - 0.1115;
+                let ball = (start.0 + along * c, start.1 + along * s, v * c, v * s);
+                let holder = robot(C, start.0, start.1 + 0.1115, -FRAC_PI_2);
+                frame(t, ball, holder_and(&[holder]), true)
+            })
+        };
+        let found = squeezed((0.061, 0.087));
+        assert!(found.is_empty(), "{found:?}");
+        let found = squeezed((0.1115, 0.0));
+        assert_eq!(found.len(), 1, "{found:?}");
+        assert_eq!(found[0].kicker, A);
     }
 
     #[test]
