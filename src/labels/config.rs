@@ -79,7 +79,10 @@ pub struct LabelConfig {
     /// (m). Default 0.3: beyond the D-R pivot's largest displacement (2 × 0.105 m) and a
     /// pull-back after a steal, below the paper's D-M distances.
     pub carry_min_m: f64,
-    /// D-R: the robot turned with the ball by at least this (rad). Default 0.35 (20°).
+    /// D-R: the robot turned with the ball by at least this (rad). Default 0.2 (11°): TIGERs'
+    /// `DribbleKickSkill` counts a robot within 0.2 rad of its aim as aligned and kicks, so a
+    /// smaller turn is aiming, not a rotation; far above the 0.01 rad RMS of a robot's
+    /// heading from vision (docs/world.md).
     pub turn_min_rad: f64,
     /// A dribble goes on through a loss of the ball shorter than this (s). Default 0.1
     /// (TIGERs' ball-handling skills fail after 0.1 s without contact, the executor's
@@ -137,7 +140,7 @@ impl Default for LabelConfig {
             standoff_radial_speed_mps: 0.25,
             kick_max_hold_s: 0.3,
             carry_min_m: 0.3,
-            turn_min_rad: 0.35,
+            turn_min_rad: 0.2,
             dribble_break_max_s: 0.1,
             threat: BTreeMap::new(),
         }

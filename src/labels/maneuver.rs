@@ -306,7 +306,13 @@ mod tests {
             classify(&f(0.1, 0.2, 0.2, 0.5, 0.0), &config),
             Skill::DribblingRotate
         );
-        assert_eq!(classify(&f(0.1, 0.2, 0.2, 0.2, 0.0), &config), Skill::Kick);
+        // A 0.25 rad turn with the ball is beyond the 0.2 rad a kicker aims within: D-R; a
+        // 0.15 rad one is aiming, a K.
+        assert_eq!(
+            classify(&f(0.1, 0.2, 0.25, 0.2, 0.0), &config),
+            Skill::DribblingRotate
+        );
+        assert_eq!(classify(&f(0.1, 0.2, 0.15, 0.2, 0.0), &config), Skill::Kick);
     }
 
     use crate::events::scenes::{A, DT, frame, robot};
