@@ -160,6 +160,15 @@ impl Flight {
             (ball.t_s - gain.gained_s >= config.reception_hold_s - 1e-9)
                 .then_some(FlightStep::Received(gain.robot, gain.since))
         };
+        // What the kick was aimed at is read from the path up to the first touch by another
+        // robot (a gain or a contact), whether or not that robot goes on to control the ball.
+        if found
+            .iter()
+            .filter(eligible)
+            .any(|c| c.holds_to_gain || c.colliding)
+        {
+            self.decide(config);
+        }
         if let Some(gain) = self.gain.as_mut().filter(|g| g.keeps) {
             if found
                 .iter()
@@ -191,9 +200,6 @@ impl Flight {
                 keeps: true,
             };
             self.gain = Some(gain);
-            // The path the target is read from ends here, whether or not the robot goes on
-            // to control the ball.
-            self.decide(config);
             return kept(gain);
         }
         if let Some((robot, since)) = self.contact {
@@ -219,9 +225,6 @@ impl Flight {
                 .min_by(closest)
         {
             self.contact = Some((toucher.robot, ball));
-            // What the kick was aimed at is read from the path before anyone else touched
-            // the ball, as at a gain above.
-            self.decide(config);
         }
         None
     }

@@ -40,7 +40,7 @@ use std::collections::VecDeque;
 use nalgebra::Vector2;
 
 use super::config::EventConfig;
-use super::contact::{angle_between, contacts};
+use super::contact::{angle_between, contacts, in_robot_frame};
 use super::moment::Moment;
 use crate::world::{BallState, Frame, RobotKey};
 
@@ -226,8 +226,8 @@ impl KickDetector {
         Some(start)
     }
 
-    /// Forgets the recent ball samples, contacts and any rise being confirmed (a stoppage, the ball
-    /// out, a recording gap): the next rise starts afresh.
+    /// Forgets the recent ball samples, contacts and any rise being confirmed (a stoppage, the
+    /// ball out, a recording gap): the next rise starts afresh.
     pub fn reset(&mut self) {
         self.window.clear();
         self.contacts.clear();
@@ -256,18 +256,12 @@ impl KickDetector {
                 continue;
             };
             // The ball was on the robot's front before the rise: where it was then, seen from
-            // where the robot was then.
-            let on_front = {
-                let (t_before, p) = before;
-                let then = robot.pos - robot.vel * (frame.t_s - t_before);
-                let (cos, sin) = (robot.theta_rad.cos(), robot.theta_rad.sin());
-                let rel = p - then;
-                let ahead = rel.x * cos + rel.y * sin;
-                let side = (rel.y * cos - rel.x * sin).abs();
-                ahead >= FRONT_MIN_AHEAD_M
-                    && side <= FRONT_HALF_WIDTH_M + (ahead - FRONT_MIN_AHEAD_M)
-            };
-            if !on_front {
+            // where the robot was then (the ball moved on by the robot's motion since).
+            let (t_before, p) = before;
+            let local = in_robot_frame(robot, p + robot.vel * (frame.t_s - t_before));
+            if local.x < FRONT_MIN_AHEAD_M
+                || local.y.abs() > FRONT_HALF_WIDTH_M + (local.x - FRONT_MIN_AHEAD_M)
+            {
                 continue;
             }
             let rel = robot.pos - ball.pos;

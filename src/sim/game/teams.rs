@@ -14,6 +14,7 @@ use nalgebra::Vector2;
 use serde::Serialize;
 
 use super::referee::Restart;
+use crate::events::contact::distance_to_segment;
 use crate::executor::behaviour::{self, Area};
 use crate::executor::{Executor, ExecutorParams, Progress, RobotCommand, Target};
 use crate::labels::Skill;
@@ -642,9 +643,7 @@ fn round_the_ball(
     clearance: f64,
 ) -> Vector2<f64> {
     let keep = clearance.min((spot - ball).norm());
-    let way = spot - from;
-    let along = ((ball - from).dot(&way) / way.norm_squared().max(1e-12)).clamp(0.0, 1.0);
-    if (from + way * along - ball).norm() >= keep - 1e-3 {
+    if distance_to_segment(ball, from, spot) >= keep - 1e-3 {
         return spot;
     }
     let out = (from - ball).try_normalize(1e-9).unwrap_or(Vector2::x());
