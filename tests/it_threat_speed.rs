@@ -104,59 +104,65 @@ fn row<'a>(rows: &'a [Value], opponent: &str) -> &'a Value {
         .unwrap_or_else(|| panic!("no row for {opponent}"))
 }
 
-/// The docs' experiment at a third of its size: seeds 1–2, each as an even game and with the
-/// faster team blue and then yellow (so colour is not confounded with speed), every team at
-/// scale 1 named `sim-base`. It fails if the faster team's fitted M_exit is not larger. On
-/// free play the fitted slope is flat (0.2–0.4 per metre), so what makes M_exit larger is the
-/// faster team's higher steal rate, most of it at contact, not a threat from farther away
-/// (`docs/threat.md`).
+/// The three games of one seed of the docs' experiment: an even game and the faster team blue
+/// and then yellow (so colour is not confounded with speed), every team at scale 1 named
+/// `sim-base`, the team at [`FAST`] `sim-fast`.
+fn experiment_games(seed: &str) -> [(String, Vec<String>); 3] {
+    let names = |yellow: &str, blue: &str| {
+        vec![
+            "--team-name".to_string(),
+            format!("yellow={yellow}"),
+            "--team-name".to_string(),
+            format!("blue={blue}"),
+        ]
+    };
+    let faster = |team: &str, mut names: Vec<String>| {
+        names.extend(["--speed-scale".to_string(), format!("{team}={FAST}")]);
+        names
+    };
+    [
+        (format!("even-{seed}"), names("sim-base", "sim-base")),
+        (
+            format!("bluefast-{seed}"),
+            faster("blue", names("sim-base", "sim-fast")),
+        ),
+        (
+            format!("yellowfast-{seed}"),
+            faster("yellow", names("sim-fast", "sim-base")),
+        ),
+    ]
+}
+
+/// The docs' experiment as it stands there: seeds 1–6, three games each (18 matches of 10
+/// simulated minutes, two played at a time). It fails unless `sim-fast`'s fitted M_exit exceeds
+/// `sim-base`'s by more than the bootstrap's spread: the lower end of `sim-fast`'s 95 % interval
+/// must lie above `sim-base`'s value. On free play the fitted slope is flat (0.3–0.5 per metre),
+/// so what makes M_exit larger is the faster team's higher steal rate, most of it at contact,
+/// not a threat from farther away (`docs/threat.md`). Seeds 1–2 alone (6 games) were the check
+/// until 2026-12-25: at that size the order of the two fits followed the games' noise
+/// (`docs/threat.md`, "The 2-seed check").
 #[test]
-#[ignore = "plays 6 games of 10 simulated minutes and fits them (several minutes in the dev \
-            profile); measured on seeds 1-6 in docs/threat.md"]
+#[ignore = "plays 18 games of 10 simulated minutes and fits them (about 4 minutes on 2 cores \
+            in the dev profile); measured in docs/threat.md"]
 fn a_faster_opponent_gets_a_larger_fitted_threat_distance() {
     let dir = tempfile::tempdir().unwrap();
-    let fast_blue = format!("blue={FAST}");
-    let fast_yellow = format!("yellow={FAST}");
-    let mut logs = Vec::new();
-    for seed in ["1", "2"] {
-        let games: [(&str, Vec<&str>); 3] = [
-            (
-                "even",
-                vec![
-                    "--team-name",
-                    "yellow=sim-base",
-                    "--team-name",
-                    "blue=sim-base",
-                ],
-            ),
-            (
-                "bluefast",
-                vec![
-                    "--speed-scale",
-                    &fast_blue,
-                    "--team-name",
-                    "yellow=sim-base",
-                    "--team-name",
-                    "blue=sim-fast",
-                ],
-            ),
-            (
-                "yellowfast",
-                vec![
-                    "--speed-scale",
-                    &fast_yellow,
-                    "--team-name",
-                    "yellow=sim-fast",
-                    "--team-name",
-                    "blue=sim-base",
-                ],
-            ),
-        ];
-        for (name, extra) in games {
-            let log = dir.path().join(format!("{name}-{seed}.log"));
-            simulate(&log, "10", seed, &extra);
-            logs.push(log);
-        }
+    let games: Vec<(&str, String, Vec<String>)> = ["1", "2", "3", "4", "5", "6"]
+        .into_iter()
+        .flat_map(|seed| experiment_games(seed).map(|(name, extra)| (seed, name, extra)))
+        .collect();
+    let logs: Vec<std::path::PathBuf> = games
+        .iter()
+        .map(|(_, name, _)| dir.path().join(format!("{name}.log")))
+        .collect();
+    for (pair, paths) in games.chunks(2).zip(logs.chunks(2)) {
+        std::thread::scope(|scope| {
+            for ((seed, _, extra), path) in pair.iter().zip(paths) {
+                scope.spawn(move || {
+                    let extra: Vec<&str> = extra.iter().map(String::as_str).collect();
+                    simulate(path, "10", seed, &extra);
+                });
+            }
+        });
     }
     let table = dir.path().join("possessions.parquet");
     let mut args = vec!["--quiet", "label", "-o", table.to_str().unwrap()];
@@ -174,9 +180,10 @@ fn a_faster_opponent_gets_a_larger_fitted_threat_distance() {
     let rows: Vec<Value> = serde_json::from_str(&out).unwrap();
     let (fast, base) = (row(&rows, "sim-fast"), row(&rows, "sim-base"));
     let m_exit = |r: &Value| r["m_exit"].as_f64().unwrap();
+    let fast_low = fast["m_exit_ci"][0].as_f64().unwrap();
     assert!(
-        m_exit(fast) > m_exit(base),
-        "M_exit: sim-fast {} vs sim-base {}",
+        fast_low > m_exit(base),
+        "M_exit: sim-fast {} (95 % from {fast_low}) vs sim-base {}",
         m_exit(fast),
         m_exit(base)
     );
