@@ -208,7 +208,7 @@ fn exp1_dribble_move_beats_the_others_against_drive_to_ball_and_align_loses_agai
 }
 
 #[test]
-#[ignore = "the finding does not show yet (docs/simulator.md, Results): at 20 paired episodes, seed 1, A-D/D-R/D-M Drive to ball 590 mm 0/16/1, Clear ball 590 mm 3/11/10, 690 mm 6/14/10 (D-R 45 against D-M 58 at 100 episodes)"]
+#[ignore = "the finding does not show yet (docs/simulator.md, Results): at 20 paired episodes, seed 1, A-D/D-R/D-M Drive to ball 590 mm 0/16/1, Clear ball 590 mm 3/10/9, 690 mm 6/14/10 (Clear ball D-M 61 against D-R 49 at 590 mm and 58 against 47 at 690 mm, at 100 episodes)"]
 fn exp2_align_is_worst_dribble_move_best_against_drive_and_dribble_rotate_best_against_clear() {
     // Table 3's qualitative findings (§4.2): A-D succeeds least in every cell; D-M most
     // against Drive to ball; D-R most against Clear ball.

@@ -70,6 +70,8 @@ pub fn clear_ball(frame: &Frame, robot: RobotKey, params: &ExecutorParams) -> Ro
 /// The spot in `area` where a pass from `passer` to `robot` is evaluated best: the robot's own
 /// spot (clamped into the area) unless a grid point beats it by more than the hysteresis;
 /// then, of the grid points within the hysteresis of the best E, the nearest to the robot.
+/// Spots nearer the ball than `team.open_min_ball_distance_m` are left out (E rates the
+/// shortest pass best, and a receiver beside the passer only crowds its ball).
 /// Nearest among near-equals keeps the choice still from frame to frame: with the best two
 /// spots mirror images of each other (a marker on the pass line), "the highest E" alone flips
 /// between them with the noise and the receiver never leaves its marked spot.
@@ -82,20 +84,30 @@ pub fn open_spot(
 ) -> Option<Vector2<f64>> {
     let me = frame.robot(robot)?;
     let config = &params.labels;
+    let clear = |spot: Vector2<f64>| {
+        frame
+            .ball
+            .is_none_or(|b| (spot - b.pos).norm() >= params.team.open_min_ball_distance_m)
+    };
     let here = area.clamp(me.pos);
-    let e_here = evaluate_pass(frame, passer, here, config);
+    let e_here = if clear(here) {
+        evaluate_pass(frame, passer, here, config)
+    } else {
+        f64::NEG_INFINITY
+    };
     let n = params.team.open_samples_per_axis.max(2);
     let span = area.max - area.min;
     let grid: Vec<(Vector2<f64>, f64)> = (0..n)
         .flat_map(|i| (0..n).map(move |j| (i, j)))
         .map(|(i, j)| {
-            let spot = area.min
+            area.min
                 + Vector2::new(
                     span.x * i as f64 / (n - 1) as f64,
                     span.y * j as f64 / (n - 1) as f64,
-                );
-            (spot, evaluate_pass(frame, passer, spot, config))
+                )
         })
+        .filter(|&spot| clear(spot))
+        .map(|spot| (spot, evaluate_pass(frame, passer, spot, config)))
         .collect();
     let best = grid
         .iter()
@@ -275,6 +287,34 @@ mod tests {
             open_spot(&open, ME, PASSER, area, &params),
             Some(v(3.0, 0.0))
         );
+    }
+
+    #[test]
+    fn no_open_spot_lies_beside_the_ball() {
+        // The passer holds the ball at (0.11, 0) and the area reaches it (a field edge pushed
+        // it back onto the ball): E rates the shortest pass best, so without the limit the
+        // receiver would stand next to the ball. Every spot it picks is 0.4 m away or more,
+        // wherever it starts.
+        let params = ExecutorParams::default();
+        let area = Area {
+            min: v(-0.3, -0.6),
+            max: v(0.9, 0.6),
+        };
+        for (x, y) in [(0.25, 0.0), (0.5, 0.3), (0.8, -0.5)] {
+            let f = frame(
+                v(0.11, 0.0),
+                vec![
+                    robot(PASSER, 0.0, 0.0, 0.0),
+                    robot(ME, x, y, std::f64::consts::PI),
+                ],
+            );
+            let spot = open_spot(&f, ME, PASSER, area, &params).unwrap();
+            assert!(area.contains(spot), "{spot:?}");
+            assert!(
+                (spot - v(0.11, 0.0)).norm() >= 0.4 - 1e-9,
+                "from ({x}, {y}): {spot:?}"
+            );
+        }
     }
 
     #[test]

@@ -352,6 +352,11 @@ pub struct TeamParams {
     /// radius + this (m) of it. Default 0.03 (the keep margin of a hold, ER-Force `ballowner`
     /// hysteresis: a ball that close is still on a dribbler).
     pub receive_free_margin_m: f64,
+    /// Get open: a spot nearer the ball than this (m) is no open spot. Default 0.4: the
+    /// nearest an open area (centred 1.0 m from the ball, 0.6 m half-size) comes to the ball
+    /// when the field's edge does not push it back; a spot beside the passer offers no pass
+    /// and crowds the ball its teammate plays.
+    pub open_min_ball_distance_m: f64,
 }
 
 impl Default for TeamParams {
@@ -361,6 +366,7 @@ impl Default for TeamParams {
             open_hysteresis: 0.05,
             receive_min_speed_mps: 0.7,
             receive_free_margin_m: 0.03,
+            open_min_ball_distance_m: 0.4,
         }
     }
 }

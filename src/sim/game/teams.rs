@@ -534,9 +534,24 @@ impl Teams {
             }
         };
         match spot {
-            Some(spot) => behaviour::go_to(frame, key, spot, &self.params[&key.team]),
+            Some(spot) => self.go_to_off_the_ball(frame, key, spot),
             None => RobotCommand::stop(key),
         }
+    }
+
+    /// Drives `key`, which does not play the ball, to `spot` without touching the ball: the
+    /// spot is moved out of the ball's reach (robot radius + ball radius + the keep margin of
+    /// a hold, `receive_free_margin_m`: nearer, the robot would hold or squeeze the ball its
+    /// teammate plays) and reached round the ball.
+    fn go_to_off_the_ball(&self, frame: &Frame, key: RobotKey, spot: Vector2<f64>) -> RobotCommand {
+        let params = &self.params[&key.team];
+        let (Some(ball), Some(me)) = (frame.ball, frame.robot(key)) else {
+            return behaviour::go_to(frame, key, spot, params);
+        };
+        let g = &frame.geometry;
+        let reach = g.max_robot_radius_m + g.ball_radius_m + params.team.receive_free_margin_m;
+        let via = off_the_ball(me.pos, ball.pos, spot, reach);
+        behaviour::go_to(frame, key, via, params)
     }
 
     /// Marks one of the ball team's receivers: the opponents nearest the own goal are taken
@@ -581,13 +596,13 @@ impl Teams {
                     .try_normalize(1e-9)
                     .unwrap_or(Vector2::zeros());
                 let spot = receiver.pos + toward_ball * MARK_DISTANCE_M;
-                return behaviour::go_to(frame, key, spot, &self.params[&key.team]);
+                return self.go_to_off_the_ball(frame, key, spot);
             }
             markers.remove(i);
         }
         // No receiver left to mark: cover the way from the ball to the goal.
         let spot = goal + (ball - goal) * 0.5;
-        behaviour::go_to(frame, key, spot, &self.params[&key.team])
+        self.go_to_off_the_ball(frame, key, spot)
     }
 
     /// Where `robot` goes during a stoppage.
@@ -654,6 +669,28 @@ fn round_the_ball(
     ball + Vector2::new(-out.y, out.x) * side * clearance
 }
 
+/// Where a robot at `from` heads for `spot` without coming within `reach` of the ball: the spot
+/// moved straight out of that reach (away from the ball, or toward the robot when the spot is
+/// the ball's own), then [`round_the_ball`].
+fn off_the_ball(
+    from: Vector2<f64>,
+    ball: Vector2<f64>,
+    spot: Vector2<f64>,
+    reach: f64,
+) -> Vector2<f64> {
+    let away = spot - ball;
+    let spot = if away.norm() < reach {
+        let out = away
+            .try_normalize(1e-9)
+            .or_else(|| (from - ball).try_normalize(1e-9))
+            .unwrap_or(Vector2::x());
+        ball + out * reach
+    } else {
+        spot
+    };
+    round_the_ball(from, ball, spot, reach)
+}
+
 fn nearest(robots: &[&RobotState], point: Vector2<f64>) -> Option<RobotKey> {
     robots
         .iter()
@@ -696,68 +733,5 @@ fn open_area(frame: &Frame, rank: usize, s: f64) -> Area {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::world::Division;
-
-    #[test]
-    fn a_stoppage_spot_is_reached_round_the_ball_never_through_it() {
-        let v = Vector2::new;
-        let ball = v(0.0, 0.0);
-        // The way passes 0.7 m from the ball: straight there.
-        assert_eq!(
-            round_the_ball(v(-1.0, 0.7), ball, v(1.0, 0.7), 0.6),
-            v(1.0, 0.7)
-        );
-        // A free kick's taker on the far side of the ball, just above the line, its spot
-        // 0.6 m behind the ball: a quarter turn round the ball, the shorter way (over the
-        // top), 0.6 m out.
-        let via = round_the_ball(v(0.6, 0.01), ball, v(-0.6, 0.0), 0.6);
-        assert!((via.norm() - 0.6).abs() < 1e-9, "{via}");
-        assert!(via.x.abs() < 0.02 && via.y > 0.0, "{via}");
-        // Inside the 0.6 m: straight out first.
-        let out = round_the_ball(v(0.1, 0.0), ball, v(-0.6, 0.0), 0.6);
-        assert!((out - v(0.6, 0.0)).norm() < 1e-9, "{out}");
-        // A kick-off's kicker, whose spot is 0.25 m from the ball, goes there straight.
-        assert_eq!(
-            round_the_ball(v(-1.0, 0.0), ball, v(-0.25, 0.0), 0.6),
-            v(-0.25, 0.0)
-        );
-    }
-
-    #[test]
-    fn kickoff_spots_keep_every_robot_in_its_half_and_defenders_outside_the_circle() {
-        let g = Division::B.geometry();
-        for team in [Team::Yellow, Team::Blue] {
-            for kicking in [Team::Yellow, Team::Blue] {
-                for id in 0..ROBOTS_PER_TEAM {
-                    let key = RobotKey { team, id };
-                    let (spot, _) = kickoff_spot(key, kicking, Team::Blue, &g);
-                    let s = attack_sign(team, Team::Blue);
-                    assert!(spot.x * s < 0.0, "{key:?} at {spot:?} not in its half");
-                    if team != kicking {
-                        assert!(spot.norm() > 0.5, "{key:?} inside the centre circle");
-                    }
-                }
-            }
-        }
-        // Blue defends +x: its kicker waits 0.25 m on the +x side of the centre.
-        let blue_1 = RobotKey {
-            team: Team::Blue,
-            id: 1,
-        };
-        let (spot, heading) = kickoff_spot(blue_1, Team::Blue, Team::Blue, &g);
-        assert_eq!(spot, Vector2::new(0.25, 0.0));
-        assert_eq!(heading, std::f64::consts::PI);
-    }
-
-    #[test]
-    fn defence_area_bounds() {
-        let g = Division::B.geometry();
-        assert!(in_defence_area(Vector2::new(-4.2, 0.5), -1.0, &g));
-        assert!(!in_defence_area(Vector2::new(-3.4, 0.5), -1.0, &g));
-        assert!(!in_defence_area(Vector2::new(-4.2, 1.1), -1.0, &g));
-        assert!(!in_defence_area(Vector2::new(4.2, 0.5), -1.0, &g));
-        assert!(in_defence_area(Vector2::new(4.2, 0.5), 1.0, &g));
-    }
-}
+#[path = "teams_tests.rs"]
+mod tests;
