@@ -122,6 +122,18 @@ pub struct EventConfig {
     /// TIGERs `BallPossessionCalc` and Thunderbots implement it: a team has the ball after
     /// 0.1 s near it; `team_near_time_s`). 0 receives on the first frame on the dribbler.
     pub reception_hold_s: f64,
+    /// A kicked ball whose path passed within [`Self::touch_distance_m`] of a robot, though not
+    /// within the bodies' reach (a graze between frames, seen a few millimetres off), was
+    /// deflected by that robot when its direction then turns by more than this (rad) within
+    /// [`Self::graze_window_s`], faster than [`Self::kick_min_speed_mps`] before and after
+    /// (slower, vision noise turns it). A ball rolls straight unless something touches it.
+    /// Default 30° (the league's pass end: where the ball "changes direction by more than
+    /// 30°", ssl-hardware-challenge-rules 2021; TIGERs' pass end uses 45°).
+    pub graze_turn_rad: f64,
+    /// ... within this time (s) after the graze. Default 0.1 (TIGERs `PassDetectionAutoRefCalc`
+    /// compares the heading with 5 frames earlier, 0.083 s at 60 Hz: a filtered velocity takes
+    /// a few frames to follow a turn).
+    pub graze_window_s: f64,
     /// A ball slower than this (m/s) is at rest. Default 0.1 (TIGERs pass end: |v| < 0.1 m/s).
     pub ball_rest_speed_mps: f64,
     /// A kicked ball resting untouched this long (s) ends the pass as `stopped`. Default 1.5
@@ -187,6 +199,8 @@ impl Default for EventConfig {
             kicker_blind_s: 0.3,
             reception_window_s: 0.2,
             reception_hold_s: 0.1,
+            graze_turn_rad: 30f64.to_radians(),
+            graze_window_s: 0.1,
             ball_rest_speed_mps: 0.1,
             rest_timeout_s: 1.5,
             takeover_margin_m: 0.01,
