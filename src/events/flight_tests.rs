@@ -5,6 +5,7 @@ use crate::events::scenes::{
     A, B, C, DT, frame, kick_onto, kicked_ball, kicks, possessions, robot, run,
 };
 use crate::events::{Event, PossessionEnd, PossessionStart};
+use crate::world::RobotState;
 use nalgebra::Vector2;
 
 #[test]
@@ -125,12 +126,10 @@ fn a_ball_leaving_the_field_ends_everything() {
     assert!(kick[0].end_pos.y > 4.5 + 0.0215);
 }
 
-#[test]
-fn a_brush_is_no_reception_and_the_ball_goes_on() {
-    // A shoots along +x. B stands 1.5 m ahead, 0.115 m beside the line (not in the ball's
-    // way, which is within 0.1115 m), facing across it: the ball brushes it (its path comes
-    // within the touch distance, 0.1215 m) and rolls on to C, which takes
-    // it at 3 m: the shot was blocked by C, not received by B.
+/// A kicks along +x at 4 m/s (`kicked_ball`) among `robots`, and the ball comes to rest
+/// against whatever stands at x = 3 m (its centre a robot radius plus a ball radius short of
+/// it). Returns the events and when the ball arrived there.
+fn kicked_to_rest_at_3_m(robots: Vec<RobotState>) -> (Vec<Event>, f64) {
     let stop_x = 3.0 - 0.1115;
     let arrive = 0.5 + (stop_x - 0.1115) / 4.0;
     let events = run(2.0, |t| {
@@ -139,17 +138,22 @@ fn a_brush_is_no_reception_and_the_ball_goes_on() {
         } else {
             (stop_x, 0.0, 0.0, 0.0)
         };
-        frame(
-            t,
-            ball,
-            vec![
-                robot(A, 0.0, 0.0, 0.0),
-                robot(B, 1.5, 0.115, std::f64::consts::FRAC_PI_2),
-                robot(C, 3.0, 0.0, std::f64::consts::PI),
-            ],
-            true,
-        )
+        frame(t, ball, robots.clone(), true)
     });
+    (events, arrive)
+}
+
+#[test]
+fn a_brush_is_no_reception_and_the_ball_goes_on() {
+    // A shoots along +x. B stands 1.5 m ahead, 0.115 m beside the line (not in the ball's
+    // way, which is within 0.1115 m), facing across it: the ball brushes it (its path comes
+    // within the touch distance, 0.1215 m) and rolls on to C, which takes
+    // it at 3 m: the shot was blocked by C, not received by B.
+    let (events, arrive) = kicked_to_rest_at_3_m(vec![
+        robot(A, 0.0, 0.0, 0.0),
+        robot(B, 1.5, 0.115, std::f64::consts::FRAC_PI_2),
+        robot(C, 3.0, 0.0, std::f64::consts::PI),
+    ]);
     let kick = kicks(&events);
     assert_eq!(kick.len(), 1);
     assert_eq!(
@@ -272,24 +276,10 @@ fn a_receiver_that_kicks_on_at_once_received_the_pass_at_its_first_touch() {
 #[test]
 fn a_ball_stopping_against_a_robot_is_received() {
     // The ball stops against B's side (not on its dribbler): B controls it.
-    let stop_x = 3.0 - 0.1115;
-    let arrive = 0.5 + (stop_x - 0.1115) / 4.0;
-    let events = run(2.0, |t| {
-        let ball = if t < arrive {
-            kicked_ball(t)
-        } else {
-            (stop_x, 0.0, 0.0, 0.0)
-        };
-        frame(
-            t,
-            ball,
-            vec![
-                robot(A, 0.0, 0.0, 0.0),
-                robot(B, 3.0, 0.0, std::f64::consts::FRAC_PI_2),
-            ],
-            true,
-        )
-    });
+    let (events, arrive) = kicked_to_rest_at_3_m(vec![
+        robot(A, 0.0, 0.0, 0.0),
+        robot(B, 3.0, 0.0, std::f64::consts::FRAC_PI_2),
+    ]);
     let kick = kicks(&events);
     assert_eq!(
         (kick[0].outcome, kick[0].receiver),
