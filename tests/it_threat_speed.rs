@@ -41,7 +41,7 @@ fn simulate(path: &Path, minutes: &str, seed: &str, extra: &[&str]) {
 }
 
 #[test]
-fn a_faster_team_is_named_in_the_recording_and_scale_one_changes_nothing() {
+fn a_faster_team_is_named_its_own_threat_values_reach_the_executor_and_scale_one_changes_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let (plain, one, fast) = (
         dir.path().join("plain.log"),
@@ -67,6 +67,35 @@ fn a_faster_team_is_named_in_the_recording_and_scale_one_changes_nothing() {
         std::fs::read(&plain).unwrap(),
         std::fs::read(&fast).unwrap()
     );
+    // The executor's P takes the opponent's own M values from `--config`, by the name the
+    // referee gives it: yellow's robots playing against `sim-fast` with its own M_exit play
+    // another game; an entry for a team that is not on the field changes nothing. A minute of
+    // play: in the 0.2 minutes above P never falls between the two M_exit values.
+    let minute = |name: &str, config: Option<&Path>| {
+        let path = dir.path().join(format!("minute-{name}.log"));
+        let mut extra = vec![
+            "--speed-scale".to_string(),
+            format!("blue={FAST}"),
+            "--team-name".to_string(),
+            "blue=sim-fast".to_string(),
+        ];
+        if let Some(config) = config {
+            extra.extend(["--config".to_string(), config.to_str().unwrap().to_string()]);
+        }
+        let extra: Vec<&str> = extra.iter().map(String::as_str).collect();
+        simulate(&path, "1", "3", &extra);
+        std::fs::read(path).unwrap()
+    };
+    let plain_minute = minute("plain", None);
+    for (name, same) in [("sim-fast", false), ("nobody", true)] {
+        let config = dir.path().join(format!("threat-{name}.toml"));
+        std::fs::write(
+            &config,
+            format!("[labels.threat.\"{name}\"]\nm_enter = 0.5\nm_exit_m = 1.0\n"),
+        )
+        .unwrap();
+        assert_eq!(minute(name, Some(&config)) == plain_minute, same, "{name}");
+    }
     let info = ok(&run(&["--quiet", "info", fast.to_str().unwrap()]));
     assert!(
         info.contains("sim-yellow") && info.contains("sim-fast"),

@@ -31,7 +31,7 @@ use crate::events::field::attacked_goal_sign;
 use crate::events::{
     Event, EventConfig, Kick, KickTarget, Possession, PossessionEnd, PossessionStart, Touch,
 };
-use crate::world::{Frame, RobotKey, Team};
+use crate::world::{Frame, RobotKey};
 
 /// How many seconds of frames are kept for possessions still open. Fixed, not a setting: it
 /// bounds memory, and is longer than any possession the rules let last (the game controller
@@ -296,18 +296,7 @@ impl Labeler {
             _ => self.best_target(robot, start),
         };
         let config = &self.config;
-        let name_of = |team: Team| {
-            let name = match team {
-                Team::Yellow => &start.referee.yellow_name,
-                Team::Blue => &start.referee.blue_name,
-            };
-            if name.is_empty() {
-                team.name().to_owned()
-            } else {
-                name.clone()
-            }
-        };
-        let opponent = name_of(robot.team.opponent());
+        let opponent = start.referee.team_name(robot.team.opponent());
         let threat_params = config.threat_for(&opponent);
         let mut threat_samples: Vec<ThreatSample> = Vec::new();
         let mut choices = Vec::with_capacity(with_ball.len());
@@ -361,7 +350,7 @@ impl Labeler {
             Some(sign) if ball_start.x * sign < 0.0 => Side::Defensive,
             _ => Side::Offensive,
         };
-        let team = name_of(robot.team);
+        let team = start.referee.team_name(robot.team);
         let taken_by_opponent = self.taken_by_opponent(possession, start.t_s);
         let receiver = kick.and_then(|k| k.receiver);
         Some(PossessionLabel {
@@ -416,6 +405,7 @@ mod tests {
     use crate::events::EventDetector;
     use crate::events::scenes::{A, B, C, DT, frame, robot};
     use crate::world::RobotState;
+    use crate::world::Team;
 
     /// Runs the detector and the labeller over a 60 Hz scene from t = 0 to `end`.
     fn label(end: f64, scene: impl Fn(f64) -> Frame) -> Vec<PossessionLabel> {
@@ -571,7 +561,7 @@ mod tests {
 mod between_frames {
     use super::*;
     use crate::events::{PossessionEnd, PossessionStart};
-    use crate::world::{BallState, RefereeState, RobotState, geometry::Division};
+    use crate::world::{BallState, RefereeState, RobotState, Team, geometry::Division};
 
     const A: RobotKey = RobotKey {
         team: Team::Yellow,

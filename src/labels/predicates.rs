@@ -43,8 +43,9 @@ pub fn nearest_opponent_m(frame: &Frame, team: Team, ball: Vector2<f64>) -> f64 
 }
 
 /// P (eq. 2) and A (eq. 1) of a robot of `team` at `pos`, the ball at `ball` and the target
-/// at `p_t`, against `frame`'s opponents, with `config`'s thresholds: what the executor, the
-/// simulator's truth and the validation compute alike.
+/// at `p_t`, against `frame`'s opponents, with `config`'s thresholds (M_enter and M_exit those
+/// of the opponent named by `frame`'s referee, [`LabelConfig::threat_for`]): what the
+/// executor, the simulator's truth and the validation compute alike.
 pub fn threat_and_aligned(
     frame: &Frame,
     team: Team,
@@ -54,7 +55,8 @@ pub fn threat_and_aligned(
     config: &LabelConfig,
 ) -> (bool, bool) {
     let d_t = nearest_opponent_m(frame, team, ball);
-    let threat = possession_threat((pos - ball).norm(), d_t, config.m_enter, config.m_exit_m);
+    let m = config.threat_for(&frame.referee.team_name(team.opponent()));
+    let threat = possession_threat((pos - ball).norm(), d_t, m.m_enter, m.m_exit_m);
     let is_aligned = aligned(pos, ball, p_t, config.epsilon_a, config.epsilon_d_m);
     (threat, is_aligned)
 }
@@ -120,5 +122,36 @@ mod tests {
         // With M_enter = 0 the first branch is d_ρ > d_T.
         assert!(possession_threat(0.8, 0.7, 0.0, 0.5));
         assert!(!possession_threat(0.6, 0.7, 0.0, 0.5));
+    }
+
+    #[test]
+    fn each_opponent_gets_its_own_threat_values() {
+        use crate::events::scenes::{A, C, frame, robot};
+        use crate::labels::config::ThreatParams;
+        use crate::world::Team;
+        // Yellow's A holds the ball (0.1 m from it); blue's C is 0.8 m from the ball. With the
+        // defaults (M_exit 0.5 m) that is no threat; against an opponent whose fitted M_exit is
+        // 1.0 m it is, and only against that opponent, named by the referee.
+        let mut f = frame(
+            0.0,
+            (0.1, 0.0, 0.0, 0.0),
+            vec![robot(A, 0.0, 0.0, 0.0), robot(C, 0.9, 0.0, 0.0)],
+            true,
+        );
+        let mut config = LabelConfig::default();
+        config.threat.insert(
+            "Fast".to_owned(),
+            ThreatParams {
+                m_enter: 0.5,
+                m_exit_m: 1.0,
+            },
+        );
+        let (pos, ball, target) = (v(0.0, 0.0), v(0.1, 0.0), v(3.0, 0.0));
+        let threat = |f: &Frame| threat_and_aligned(f, Team::Yellow, pos, ball, target, &config).0;
+        assert!(!threat(&f), "unnamed opponent: defaults");
+        f.referee.blue_name = "Fast".to_owned();
+        assert!(threat(&f), "Fast: its own M_exit");
+        f.referee.blue_name = "Slow".to_owned();
+        assert!(!threat(&f), "another name: defaults");
     }
 }

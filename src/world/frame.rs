@@ -94,6 +94,22 @@ pub struct RefereeState {
     pub positive_half: Option<Team>,
 }
 
+impl RefereeState {
+    /// `team`'s name from the referee, or its colour (`yellow`, `blue`) when the referee
+    /// gives none: the key of a per-opponent setting (`[labels.threat."TEAM"]`).
+    pub fn team_name(&self, team: Team) -> String {
+        let name = match team {
+            Team::Yellow => &self.yellow_name,
+            Team::Blue => &self.blue_name,
+        };
+        if name.is_empty() {
+            team.name().to_owned()
+        } else {
+            name.clone()
+        }
+    }
+}
+
 /// Field geometry in metres.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Geometry {
