@@ -161,7 +161,7 @@ fn simulate_game_writes_the_decisions_channel_to_mcap() {
 
 /// The targets on the 20 simulated minutes of `docs/validation.md` (seed 1).
 #[test]
-#[ignore = "measured on 20 min, seed 1: P 0.998 and A 0.997 meet 0.98; maneuver 0.412 (the maneuver that ended the possession) and SDA 0.827 against 0.90, kick precision 0.949 and recall 0.982 against 0.98, pass outcome 0.929 against 0.98, Table 1 21 of 40 cells within; the SDA alternates D-R and D-M inside one dribble as E crosses delta, scrums squirt the ball out like a kick blocked at once (docs/validation.md)"]
+#[ignore = "measured on 20 min, seed 1: P 0.998 and A 0.997 meet 0.98; maneuver 0.412 (the maneuver that ended the possession) and SDA 0.827 against 0.90, kick precision 0.949 and recall 0.982 against 0.98, pass outcome 0.929 against 0.98, Table 1 21 of 40 cells within; the maneuver agrees in 0.37 of possessions that do not end in a kick against 0.55 of those that do (seeds 1-3), whatever the SDA's switching, scrums squirt the ball out like a kick blocked at once (docs/validation.md)"]
 fn twenty_minutes_meet_every_target() {
     let out = run(&[
         "--quiet",
