@@ -6,8 +6,8 @@
 //!    [`EventConfig::kick_contact_memory_s`], one that stands behind the ball on its path
 //!    (within [`EventConfig::kicker_distance_m`] of the backward ray) and faces the ball's
 //!    direction (within [`EventConfig::kick_heading_tolerance_rad`]), and had the ball on its
-//!    front before the rise (TIGERs' `InFrontValidator` zone: [`FRONT_MIN_AHEAD_M`] ahead,
-//!    [`FRONT_HALF_WIDTH_M`] to the side there, widening at 45°); of several, the one
+//!    front before the rise (TIGERs' `InFrontValidator` zone: `FRONT_MIN_AHEAD_M` ahead,
+//!    `FRONT_HALF_WIDTH_M` to the side there, widening at 45°); of several, the one
 //!    nearest to the backward ray, whose front the ball came from. An opponent pressing beside
 //!    the ball touches it too but is off its path, so it does not hide the kicker. If no
 //!    toucher fits, the rise is no kick (a held ball's jitter, a ball squeezed between two
@@ -23,7 +23,7 @@
 //!    a kick, blocked at once). A single-sample spike, a camera seam's alternation and a
 //!    dribbled ball fail: each comes back on its second sample or never leaves the front.
 //!    A ball that came in against the kicker's front must leave it faster, relative to the
-//!    kicker and along its heading, than it could bounce off ([`REBOUND_RESTITUTION`] times
+//!    kicker and along its heading, than it could bounce off (`REBOUND_RESTITUTION` times
 //!    the speed it came in with): a pass that meets a receiver driving into it bounces back
 //!    fast over the ground with no kick.
 //! 4. **Speed and time**: a least-squares line through the ball positions of the confirmation

@@ -139,8 +139,7 @@ pub fn receive(frame: &Frame, robot: RobotKey, params: &ExecutorParams) -> Optio
         return None;
     }
     let ahead = (me.pos - ball.pos).dot(&direction);
-    let g = &frame.geometry;
-    let reach = g.max_robot_radius_m + g.ball_radius_m + params.team.receive_free_margin_m;
+    let reach = params.team.ball_reach_m(&frame.geometry);
     let held = frame
         .robots
         .iter()

@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 use super::motion::Limits;
 use super::robot::RobotSpec;
 use crate::labels::LabelConfig;
+use crate::world::Geometry;
 
 /// Standard gravity (m/s²), for eq. 5.
 pub const GRAVITY_MPS2: f64 = 9.81;
@@ -357,6 +358,15 @@ pub struct TeamParams {
     /// when the field's edge does not push it back; a spot beside the passer offers no pass
     /// and crowds the ball its teammate plays.
     pub open_min_ball_distance_m: f64,
+}
+
+impl TeamParams {
+    /// Robot radius + ball radius + [`Self::receive_free_margin_m`] (m): a robot whose centre
+    /// is this near the ball holds or touches it (the ball is not free, and a robot that does
+    /// not play the ball keeps out of it).
+    pub fn ball_reach_m(&self, geometry: &Geometry) -> f64 {
+        geometry.max_robot_radius_m + geometry.ball_radius_m + self.receive_free_margin_m
+    }
 }
 
 impl Default for TeamParams {

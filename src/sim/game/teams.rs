@@ -540,16 +540,15 @@ impl Teams {
     }
 
     /// Drives `key`, which does not play the ball, to `spot` without touching the ball: the
-    /// spot is moved out of the ball's reach (robot radius + ball radius + the keep margin of
-    /// a hold, `receive_free_margin_m`: nearer, the robot would hold or squeeze the ball its
-    /// teammate plays) and reached round the ball.
+    /// spot is moved out of the ball's reach ([`crate::executor::params::TeamParams::ball_reach_m`]:
+    /// nearer, the robot would hold or squeeze the ball its teammate plays) and reached round
+    /// the ball.
     fn go_to_off_the_ball(&self, frame: &Frame, key: RobotKey, spot: Vector2<f64>) -> RobotCommand {
         let params = &self.params[&key.team];
         let (Some(ball), Some(me)) = (frame.ball, frame.robot(key)) else {
             return behaviour::go_to(frame, key, spot, params);
         };
-        let g = &frame.geometry;
-        let reach = g.max_robot_radius_m + g.ball_radius_m + params.team.receive_free_margin_m;
+        let reach = params.team.ball_reach_m(&frame.geometry);
         let via = off_the_ball(me.pos, ball.pos, spot, reach);
         behaviour::go_to(frame, key, via, params)
     }
@@ -646,11 +645,11 @@ impl Teams {
     }
 }
 
-/// Where a robot at `from` heads for `spot` during a stoppage without coming nearer the ball
-/// than `clearance` (the rules' 0.5 m during STOP): the spot when the straight way keeps that
-/// far from the ball (or the spot itself is nearer, as a kick-off's kicker's is); straight
-/// out first when the robot is inside the clearance; else a quarter turn round the ball, the
-/// shorter way toward the spot.
+/// Where a robot at `from` heads for `spot` without coming nearer the ball than `clearance`
+/// (during a stoppage the rules' 0.5 m; off the ball its reach, [`off_the_ball`]): the spot
+/// when the straight way keeps that far from the ball (or the spot itself is nearer, as a
+/// kick-off's kicker's is); straight out first when the robot is inside the clearance; else a
+/// quarter turn round the ball, the shorter way toward the spot.
 fn round_the_ball(
     from: Vector2<f64>,
     ball: Vector2<f64>,
