@@ -344,7 +344,7 @@ fn realism_accuracy(source: SourceChoice) -> (Accuracy, &'static [Frame]) {
     (accuracy(frames, &truth, &kicks), frames)
 }
 
-fn check_realism(name: &str, acc: &Accuracy) {
+fn check_realism_ball(name: &str, acc: &Accuracy) {
     report(name, acc);
     assert!(acc.ball_pos_ground.n > 10_000, "{}", acc.ball_pos_ground.n);
     assert!(
@@ -352,6 +352,10 @@ fn check_realism(name: &str, acc: &Accuracy) {
         "{name}: ball RMSE {:.2} mm",
         acc.ball_pos_ground.value() * 1000.0
     );
+}
+
+fn check_realism_robots(name: &str, acc: &Accuracy) {
+    report(name, acc);
     assert!(
         acc.robot_pos.value() <= ROBOT_POS_RMSE_M,
         "{name}: robot RMSE {:.2} mm",
@@ -364,16 +368,25 @@ fn check_realism(name: &str, acc: &Accuracy) {
 fn tracker_accuracy_realism_11v11() {
     // Two tracker sources, one of which stops sending for 20 s: frames continue.
     let (acc, frames) = realism_accuracy(SourceChoice::Tracker);
-    check_realism("realism-11v11 (tracker)", &acc);
+    check_realism_ball("realism-11v11 (tracker)", &acc);
+    check_realism_robots("realism-11v11 (tracker)", &acc);
     let missing = frames.iter().filter(|f| f.robots.is_empty()).count();
     assert!(missing < 10, "{missing} frames without robots");
 }
 
+/// The ball from the raw cameras, whose calibrations are off by up to 2 cm: the camera
+/// corrections and the per-camera ball offsets (docs/world.md, "Camera seams").
 #[test]
-#[ignore = "measured ball RMSE on the ground 10.35 mm against target 10 mm and robot RMSE 8.55 mm against 4 mm: the camera corrections are fixed only up to a common shift and turn (zero mean), while the log's calibration errors do not average to zero; after the best common rigid motion fitted to the truth the ball is at 6.87 mm and the robots at 5.05 mm (3.25 mm after the first 60 s, while the relative corrections still converge: 9.27 mm in the first 60 s) (docs/world.md)"]
-fn vision_accuracy_realism_11v11() {
+fn vision_ball_accuracy_realism_11v11() {
     let (acc, _) = realism_accuracy(SourceChoice::Vision);
-    check_realism("realism-11v11 (vision)", &acc);
+    check_realism_ball("realism-11v11 (vision)", &acc);
+}
+
+#[test]
+#[ignore = "issue #12, blocked: measured robot RMSE 7.31 mm against 4 mm. The overlaps fix the camera corrections only up to a common shift and turn of the whole field (held at zero mean), and this log's calibration errors have a common shift of (3.9, -3.2) mm, 5.0 mm, which no vision detection shows (field lines are not in them); the best common rigid motion fitted to the truth takes the robots to 5.11 mm, and 3.31 mm after the first 60 s (docs/world.md)"]
+fn vision_robot_accuracy_realism_11v11() {
+    let (acc, _) = realism_accuracy(SourceChoice::Vision);
+    check_realism_robots("realism-11v11 (vision)", &acc);
 }
 
 /// Agreement statistics of two frame sequences on the same grid.

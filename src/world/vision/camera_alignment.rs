@@ -2,10 +2,11 @@
 //! 4–5 cm; ssl-rules PR #4, detection-practice.md §4), so an object in the overlap of two
 //! cameras is reported twice, a few centimetres apart, and jumps when it crosses the seam.
 //!
-//! Every robot (and a ball at rest) seen by two cameras within [`PAIR_WINDOW_S`] gives one
-//! observation of how the
-//! two cameras disagree (the earlier detection moved to the later time with the robot's
-//! velocity). Each camera c gets a small rigid correction — a shift d_c and a rotation θ_c
+//! Every robot seen by two cameras gives one observation of how the two disagree: a detection
+//! of camera b is paired with camera a's position at the same instant, interpolated between
+//! the two detections of camera a that bracket it (at most [`INTERPOLATE_MAX_S`] apart), so
+//! the pair needs no velocity estimate. A ball at rest seen by two cameras within
+//! [`PAIR_WINDOW_S`] is one too. Each camera c gets a small rigid correction — a shift d_c and a rotation θ_c
 //! about the camera's own position o_c (from the calibration): p ↦ p + d_c + θ_c·J(p − o_c),
 //! J the quarter turn — and the corrections are the least-squares solution making all
 //! observations agree. What the overlaps cannot tell (all cameras shifted or turned
@@ -18,9 +19,21 @@ use std::collections::{BTreeMap, BTreeSet, VecDeque};
 
 use nalgebra::{DMatrix, DVector, Vector2, Vector3};
 
-/// Two detections of one robot by two cameras form a pair when they are at most this far
+/// Two detections of a resting ball by two cameras form a pair when they are at most this far
 /// apart in time (s): one camera frame at 60 Hz.
 pub const PAIR_WINDOW_S: f64 = 0.017;
+/// Longest interval (s) between two detections of one robot by one camera across which its
+/// position is interpolated to pair it with another camera's detection in between: two
+/// camera frames at 60 Hz (one frame dropped). A robot accelerating at 4 m/s² (more than the
+/// 3 m/s² SSL robots use, executor-practice.md) departs from the straight line by at most
+/// a·Δt²/8 = 0.6 mm over it, a seventh of one pair's σ ([`PAIR_SIGMA_M`]). Extrapolating with
+/// the filter's velocity instead, whose lag under acceleration is a tenth of a metre per
+/// second, biased pairs 8–17 ms apart by millimetres in the direction the robots accelerated,
+/// which averages out only over minutes of play.
+pub const INTERPOLATE_MAX_S: f64 = 0.034;
+/// Recent detections kept per robot for the interpolation: every camera over
+/// [`INTERPOLATE_MAX_S`] (eight cameras × three frames), bounded whatever the input.
+const MAX_ROBOT_HISTORY: usize = 32;
 /// Pairs whose detections disagree by more than this (m) are not the same robot (or one of
 /// them is a misread): 0.1 m, twice the worst real calibration disagreement.
 pub const PAIR_GATE_M: f64 = 0.1;
@@ -42,8 +55,7 @@ pub const PAIR_SIGMA_M: f64 = 0.0042;
 pub const MAX_CORRECTION_SIGMA_M: f64 = 0.001;
 /// A correction smaller than this (m) is not applied: three standard deviations of the
 /// estimate ([`MAX_CORRECTION_SIGMA_M`]), so a well-calibrated camera, whose estimate is
-/// noise (and the small bias of pairing detections 8 ms apart through an estimated
-/// velocity), is left as it is; the miscalibrations this is for are 1–5 cm.
+/// noise, is left as it is; the miscalibrations this is for are 1–5 cm.
 pub const MIN_CORRECTION_M: f64 = 3.0 * MAX_CORRECTION_SIGMA_M;
 
 /// A ball has moved less than [`REST_TOLERANCE_M`] over this long (s) to be at rest: five
@@ -56,8 +68,6 @@ pub const REST_TOLERANCE_M: f64 = 0.0085;
 /// Ball detections kept per camera for the rest test: a camera frame may hold a few balls
 /// (false detections, a spare ball) over the baseline's six frames.
 const MAX_BALL_HISTORY: usize = 24;
-/// The key under which resting ball detections pair (robot keys are team 0 or 1 and id).
-const BALL_KEY: (u8, u32) = (2, 0);
 
 /// One camera's correction.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -91,7 +101,10 @@ pub struct CameraAlignment {
     centres: BTreeMap<u32, Vector2<f64>>,
     /// Normal equations over (shift x, shift y, rotation) per camera, in `centres` order.
     normal: Option<(DMatrix<f64>, DVector<f64>)>,
-    last_seen: BTreeMap<(u8, u32), Seen>,
+    /// Recent raw detections of each robot, in capture order, every camera.
+    robot_seen: BTreeMap<(u8, u32), VecDeque<Seen>>,
+    /// The last resting ball detection.
+    ball_last: Option<Seen>,
     /// Recent ball detections (time, position) by camera, for the rest test.
     ball_seen: BTreeMap<u32, VecDeque<(f64, Vector2<f64>)>>,
     pairs: u64,
@@ -207,41 +220,74 @@ impl CameraAlignment {
         if history.len() < MAX_BALL_HISTORY {
             history.push_back((t, pos));
         }
-        if at_rest {
-            self.observe(BALL_KEY, camera, t, pos, Vector2::zeros());
-        }
-    }
-
-    /// Takes one raw robot detection (`robot` = team and id packed) with the robot's current
-    /// velocity estimate; detections must come in capture order.
-    pub fn observe(
-        &mut self,
-        robot: (u8, u32),
-        camera: u32,
-        t: f64,
-        pos: Vector2<f64>,
-        vel: Vector2<f64>,
-    ) {
-        let Some(index) = self.centres.keys().position(|id| *id == camera) else {
+        if !at_rest {
             return;
-        };
-        if let Some(prev) = self.last_seen.get(&robot).copied()
+        }
+        if let Some(prev) = self.ball_last
             && prev.camera != camera
             && t - prev.t <= PAIR_WINDOW_S
-            && let Some(prev_index) = self.centres.keys().position(|id| *id == prev.camera)
+            && (pos - prev.pos).norm() <= PAIR_GATE_M
         {
-            let q = prev.pos + vel * (t - prev.t);
-            if (pos - q).norm() <= PAIR_GATE_M {
-                self.add_pair(index, pos, prev_index, q);
+            self.add_pair_by_id(camera, pos, prev.camera, prev.pos);
+        }
+        self.ball_last = Some(Seen { camera, t, pos });
+        self.solve_when_due(t);
+    }
+
+    /// Takes one raw robot detection (`robot` = team and id packed); detections must come in
+    /// capture order. Every detection of another camera since this camera's previous one (at
+    /// most [`INTERPOLATE_MAX_S`] before) is paired with this camera's view interpolated to
+    /// its time.
+    pub fn observe(&mut self, robot: (u8, u32), camera: u32, t: f64, pos: Vector2<f64>) {
+        let history = self.robot_seen.entry(robot).or_default();
+        history.retain(|seen| t - seen.t <= INTERPOLATE_MAX_S);
+        let previous = history
+            .iter()
+            .rev()
+            .find(|seen| seen.camera == camera)
+            .copied();
+        let mut pairs = Vec::new();
+        if let Some(before) = previous
+            && t > before.t
+        {
+            for other in history
+                .iter()
+                .filter(|seen| seen.camera != camera && seen.t > before.t)
+            {
+                let along = (other.t - before.t) / (t - before.t);
+                let here = before.pos + (pos - before.pos) * along;
+                if (other.pos - here).norm() <= PAIR_GATE_M {
+                    pairs.push((other.camera, other.pos, here));
+                }
             }
         }
-        self.last_seen.insert(robot, Seen { camera, t, pos });
+        if history.len() >= MAX_ROBOT_HISTORY {
+            history.pop_front();
+        }
+        history.push_back(Seen { camera, t, pos });
+        for (other_camera, other_pos, here) in pairs {
+            self.add_pair_by_id(other_camera, other_pos, camera, here);
+        }
+        self.solve_when_due(t);
+    }
+
+    /// Solves once [`MIN_PAIRS`] are in, then every [`SOLVE_EVERY_S`] of capture time.
+    fn solve_when_due(&mut self, t: f64) {
         let due = self
             .last_solve_t
             .is_none_or(|last| t - last >= SOLVE_EVERY_S);
         if due && self.pairs >= MIN_PAIRS {
             self.solve();
             self.last_solve_t = Some(t);
+        }
+    }
+
+    /// Camera `a` saw `p` and camera `b` saw `q` of the same point (cameras by id; a camera
+    /// without a known position is not corrected and gives no pair).
+    fn add_pair_by_id(&mut self, a: u32, p: Vector2<f64>, b: u32, q: Vector2<f64>) {
+        let index = |id: u32| self.centres.keys().position(|c| *c == id);
+        if let (Some(a), Some(b)) = (index(a), index(b)) {
+            self.add_pair(a, p, b, q);
         }
     }
 
@@ -431,7 +477,6 @@ mod tests {
         let errors = errors();
         // What camera c reports of a point: the inverse of its correction.
         let seen = |c: usize, p: Vector2<f64>| p - (errors[c].apply(p) - p);
-        let velocity = |robot, t: f64| (truth(robot, t + 1e-4) - truth(robot, t - 1e-4)) / 2e-4;
         let mut worst_raw = 0.0f64;
         for i in 0..3000 {
             let t = f64::from(i) / 60.0;
@@ -446,14 +491,8 @@ mod tests {
                 };
                 let q = truth(robot, t + 0.008);
                 worst_raw = worst_raw.max((seen(a, p) - seen(b, p)).norm());
-                alignment.observe((0, robot), a as u32, t, seen(a, p), velocity(robot, t));
-                alignment.observe(
-                    (0, robot),
-                    b as u32,
-                    t + 0.008,
-                    seen(b, q),
-                    velocity(robot, t + 0.008),
-                );
+                alignment.observe((0, robot), a as u32, t, seen(a, p));
+                alignment.observe((0, robot), b as u32, t + 0.008, seen(b, q));
             }
         }
         assert!(alignment.pairs() > 5000);
@@ -473,6 +512,65 @@ mod tests {
             let v = alignment.correct(c as u32, seen(c, p));
             assert!((v - p).norm() < 0.002, "camera {c}: {v:?}");
         }
+    }
+
+    /// Robots that brake and accelerate at 3 m/s² along the seams, the second camera 8 ms late
+    /// and every tenth frame of the first dropped: the pairs interpolate the first camera's
+    /// view, so no velocity is needed and the corrections come out as in
+    /// `seams_are_closed_and_positions_corrected`, whose robots' exact velocity was given:
+    /// within [`MAX_CORRECTION_SIGMA_M`] and 0.5 mrad of the cameras' errors (the errors have
+    /// zero mean shift and turn, but not exactly zero common turn about the field's centre,
+    /// about 0.3 mrad here, which no overlap observes). A gap longer than
+    /// [`INTERPOLATE_MAX_S`] gives no pair.
+    #[test]
+    fn pairs_interpolate_accelerating_robots_and_skip_long_gaps() {
+        let mut alignment = CameraAlignment::default();
+        alignment.set_cameras(&cameras());
+        let errors = errors();
+        let seen = |c: usize, p: Vector2<f64>| p - (errors[c].apply(p) - p);
+        // x(t) = 3 sin(t), y or x across the seam: |acceleration| up to 3 m/s².
+        let path = |robot: u32, t: f64| {
+            let s = 3.0 * t.sin();
+            if robot == 1 {
+                Vector2::new(s, 0.05 * t.cos())
+            } else {
+                Vector2::new(0.05 * t.cos(), 0.9 * s)
+            }
+        };
+        for i in 0..6000 {
+            let t = f64::from(i) / 60.0;
+            for robot in [1u32, 2] {
+                let (p, q) = (path(robot, t), path(robot, t + 0.008));
+                let (a, b) = match robot {
+                    1 if p.x > 0.0 => (1, 3),
+                    1 => (0, 2),
+                    _ if p.y > 0.0 => (2, 3),
+                    _ => (0, 1),
+                };
+                if i % 10 != 0 {
+                    alignment.observe((0, robot), a as u32, t, seen(a, p));
+                }
+                alignment.observe((0, robot), b as u32, t + 0.008, seen(b, q));
+            }
+        }
+        for (id, error) in errors.iter().enumerate() {
+            let c = alignment.corrections()[&(id as u32)];
+            assert!((c.shift - error.shift).norm() < 0.001, "camera {id}: {c:?}");
+            assert!(
+                (c.rotation_rad - error.rotation_rad).abs() < 0.0005,
+                "camera {id}: {c:?}"
+            );
+        }
+        // One robot seen by camera 0, then by camera 1, then by camera 0 again 50 ms later.
+        let mut gap = CameraAlignment::default();
+        gap.set_cameras(&cameras());
+        for k in 0..300 {
+            let t = f64::from(k);
+            gap.observe((0, 1), 0, t, Vector2::new(0.0, -1.5));
+            gap.observe((0, 1), 1, t + 0.02, Vector2::new(0.0, -1.5));
+            gap.observe((0, 1), 0, t + 0.05, Vector2::new(0.0, -1.5));
+        }
+        assert_eq!(gap.pairs(), 0);
     }
 
     #[test]
@@ -532,7 +630,7 @@ mod tests {
         alignment.set_cameras(&cameras());
         for i in 0..100 {
             let t = f64::from(i) / 60.0;
-            alignment.observe((0, 1), 0, t, Vector2::new(-2.0, -1.0), Vector2::zeros());
+            alignment.observe((0, 1), 0, t, Vector2::new(-2.0, -1.0));
         }
         assert_eq!(alignment.pairs(), 0);
         let p = Vector2::new(-2.0, -1.0);

@@ -289,9 +289,8 @@ impl VisionWorld {
                 Team::Yellow => 0,
                 Team::Blue => 1,
             };
-            let vel = self.robots.velocity(*key);
             self.alignment
-                .observe((team, key.id), packet.camera, packet.t, raw.pos, vel);
+                .observe((team, key.id), packet.camera, packet.t, raw.pos);
             let m = RobotMeasurement {
                 pos: self.alignment.correct(packet.camera, raw.pos),
                 theta_rad: raw.theta_rad.map(|theta| wrap_angle(theta + rotation)),

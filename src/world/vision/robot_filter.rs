@@ -148,11 +148,6 @@ impl RobotTrack {
         self.pos
     }
 
-    /// The last velocity estimate (m/s).
-    pub fn vel(&self) -> Vector2<f64> {
-        self.vel
-    }
-
     /// Whether the track has gone without detections for longer than the timeout at `t`
     /// ([`UNCONFIRMED_TIMEOUT_S`] while it is not confirmed).
     pub fn timed_out(&self, t: f64, config: &RobotFilterConfig) -> bool {

@@ -22,8 +22,6 @@
 
 use std::collections::BTreeMap;
 
-use nalgebra::Vector2;
-
 use super::robot_filter::{MAX_PREDICTION_S, RobotFilterConfig, RobotMeasurement, RobotTrack};
 use crate::world::frame::{RobotKey, RobotState};
 
@@ -65,13 +63,6 @@ impl RobotTracks {
         self.tracks
             .iter()
             .filter(move |(_, track)| track.confirmed() && !track.timed_out(t, config))
-    }
-
-    /// The velocity estimate of a robot (zero when it has no track).
-    pub fn velocity(&self, key: RobotKey) -> Vector2<f64> {
-        self.tracks
-            .get(&key)
-            .map_or_else(Vector2::zeros, RobotTrack::vel)
     }
 
     /// Whether `m`, labelled `key`, is another confirmed robot seen with a wrong id.
@@ -163,6 +154,7 @@ impl RobotTracks {
 mod tests {
     use super::*;
     use crate::world::frame::Team;
+    use nalgebra::Vector2;
 
     const A: RobotKey = RobotKey {
         team: Team::Blue,
