@@ -470,74 +470,22 @@ mod tests {
         }
     }
 
-    #[test]
-    fn seams_are_closed_and_positions_corrected() {
-        let mut alignment = CameraAlignment::default();
-        alignment.set_cameras(&cameras());
-        let errors = errors();
-        // What camera c reports of a point: the inverse of its correction.
-        let seen = |c: usize, p: Vector2<f64>| p - (errors[c].apply(p) - p);
-        let mut worst_raw = 0.0f64;
-        for i in 0..3000 {
-            let t = f64::from(i) / 60.0;
-            for robot in [1u32, 2] {
-                let p = truth(robot, t);
-                // The two cameras whose overlap the robot is in; the second sees it 8 ms later.
-                let (a, b) = match robot {
-                    1 if p.x > 0.0 => (1, 3),
-                    1 => (0, 2),
-                    _ if p.y > 0.0 => (2, 3),
-                    _ => (0, 1),
-                };
-                let q = truth(robot, t + 0.008);
-                worst_raw = worst_raw.max((seen(a, p) - seen(b, p)).norm());
-                alignment.observe((0, robot), a as u32, t, seen(a, p));
-                alignment.observe((0, robot), b as u32, t + 0.008, seen(b, q));
-            }
-        }
-        assert!(alignment.pairs() > 5000);
-        assert!(worst_raw > 0.02, "the cameras disagree by {worst_raw}");
-        for (id, error) in errors.iter().enumerate() {
-            let c = alignment.corrections()[&(id as u32)];
-            assert!((c.shift - error.shift).norm() < 0.001, "camera {id}: {c:?}");
-            assert!(
-                (c.rotation_rad - error.rotation_rad).abs() < 0.0005,
-                "camera {id}: {c:?}"
-            );
-        }
-        // A point in the overlap of all four: every corrected view lies within 2 mm of it
-        // (below one detection's σ of 3 mm).
-        let p = Vector2::new(0.05, -0.05);
-        for c in 0..4 {
-            let v = alignment.correct(c as u32, seen(c, p));
-            assert!((v - p).norm() < 0.002, "camera {c}: {v:?}");
-        }
+    /// What camera `c` reports of a point: the inverse of its correction.
+    fn seen(c: usize, p: Vector2<f64>) -> Vector2<f64> {
+        p - (errors()[c].apply(p) - p)
     }
 
-    /// Robots that brake and accelerate at 3 m/s² along the seams, the second camera 8 ms late
-    /// and every tenth frame of the first dropped: the pairs interpolate the first camera's
-    /// view, so no velocity is needed and the corrections come out as in
-    /// `seams_are_closed_and_positions_corrected`, whose robots' exact velocity was given:
-    /// within [`MAX_CORRECTION_SIGMA_M`] and 0.5 mrad of the cameras' errors (the errors have
-    /// zero mean shift and turn, but not exactly zero common turn about the field's centre,
-    /// about 0.3 mrad here, which no overlap observes). A gap longer than
-    /// [`INTERPOLATE_MAX_S`] gives no pair.
-    #[test]
-    fn pairs_interpolate_accelerating_robots_and_skip_long_gaps() {
-        let mut alignment = CameraAlignment::default();
-        alignment.set_cameras(&cameras());
-        let errors = errors();
-        let seen = |c: usize, p: Vector2<f64>| p - (errors[c].apply(p) - p);
-        // x(t) = 3 sin(t), y or x across the seam: |acceleration| up to 3 m/s².
-        let path = |robot: u32, t: f64| {
-            let s = 3.0 * t.sin();
-            if robot == 1 {
-                Vector2::new(s, 0.05 * t.cos())
-            } else {
-                Vector2::new(0.05 * t.cos(), 0.9 * s)
-            }
-        };
-        for i in 0..6000 {
+    /// Robots 1 and 2 on `path` for `frames` frames at 60 Hz, each seen by the two cameras
+    /// whose overlap it is in, the second 8 ms after the first; the first camera's frames
+    /// with `i % drop_every == 0` are dropped. Returns how far apart the raw views were at most.
+    fn drive_along_seams(
+        alignment: &mut CameraAlignment,
+        path: impl Fn(u32, f64) -> Vector2<f64>,
+        frames: u32,
+        drop_every: u32,
+    ) -> f64 {
+        let mut worst_raw = 0.0f64;
+        for i in 0..frames {
             let t = f64::from(i) / 60.0;
             for robot in [1u32, 2] {
                 let (p, q) = (path(robot, t), path(robot, t + 0.008));
@@ -547,20 +495,69 @@ mod tests {
                     _ if p.y > 0.0 => (2, 3),
                     _ => (0, 1),
                 };
-                if i % 10 != 0 {
+                worst_raw = worst_raw.max((seen(a, p) - seen(b, p)).norm());
+                if i % drop_every != 0 {
                     alignment.observe((0, robot), a as u32, t, seen(a, p));
                 }
                 alignment.observe((0, robot), b as u32, t + 0.008, seen(b, q));
             }
         }
-        for (id, error) in errors.iter().enumerate() {
+        worst_raw
+    }
+
+    /// Every camera's correction within [`MAX_CORRECTION_SIGMA_M`] and 0.5 mrad of its error
+    /// (the errors have zero mean shift and turn, but not exactly zero common turn about the
+    /// field's centre, about 0.3 mrad here, which no overlap observes).
+    fn assert_errors_recovered(alignment: &CameraAlignment) {
+        for (id, error) in errors().iter().enumerate() {
             let c = alignment.corrections()[&(id as u32)];
-            assert!((c.shift - error.shift).norm() < 0.001, "camera {id}: {c:?}");
+            assert!(
+                (c.shift - error.shift).norm() < MAX_CORRECTION_SIGMA_M,
+                "camera {id}: {c:?}"
+            );
             assert!(
                 (c.rotation_rad - error.rotation_rad).abs() < 0.0005,
                 "camera {id}: {c:?}"
             );
         }
+    }
+
+    #[test]
+    fn seams_are_closed_and_positions_corrected() {
+        let mut alignment = CameraAlignment::default();
+        alignment.set_cameras(&cameras());
+        let worst_raw = drive_along_seams(&mut alignment, truth, 3000, u32::MAX);
+        assert!(alignment.pairs() > 5000);
+        assert!(worst_raw > 0.02, "the cameras disagree by {worst_raw}");
+        assert_errors_recovered(&alignment);
+        // A point in the overlap of all four: every corrected view lies within 2 mm of it
+        // (below one detection's σ of 3 mm).
+        let p = Vector2::new(0.05, -0.05);
+        for c in 0..4 {
+            let v = alignment.correct(c as u32, seen(c, p));
+            assert!((v - p).norm() < 0.002, "camera {c}: {v:?}");
+        }
+    }
+
+    /// Robots that brake and accelerate at up to 3 m/s² along the seams, every tenth frame of
+    /// the first camera dropped: the pairs interpolate the first camera's view, so they need
+    /// no velocity, and the errors are recovered as well as from smooth driving. A gap longer
+    /// than [`INTERPOLATE_MAX_S`] gives no pair.
+    #[test]
+    fn pairs_interpolate_accelerating_robots_and_skip_long_gaps() {
+        let mut alignment = CameraAlignment::default();
+        alignment.set_cameras(&cameras());
+        // x(t) = 3 sin(t), y or x across the seam: |acceleration| up to 3 m/s².
+        let path = |robot: u32, t: f64| {
+            let s = 3.0 * t.sin();
+            if robot == 1 {
+                Vector2::new(s, 0.05 * t.cos())
+            } else {
+                Vector2::new(0.05 * t.cos(), 0.9 * s)
+            }
+        };
+        drive_along_seams(&mut alignment, path, 6000, 10);
+        assert_errors_recovered(&alignment);
         // One robot seen by camera 0, then by camera 1, then by camera 0 again 50 ms later.
         let mut gap = CameraAlignment::default();
         gap.set_cameras(&cameras());
@@ -600,7 +597,6 @@ mod tests {
         let mut alignment = CameraAlignment::default();
         alignment.set_cameras(&cameras());
         let errors = errors();
-        let seen = |c: usize, p: Vector2<f64>| p - (errors[c].apply(p) - p);
         let p = Vector2::new(0.0, 0.0);
         for i in 0..180 {
             let t = f64::from(i) / 60.0;
