@@ -162,21 +162,24 @@ fn experiment_games(seed: &str) -> [(String, Vec<String>); 3] {
     ]
 }
 
-/// The docs' experiment as it stands there: seeds 1–6, three games each (18 matches of 10
+/// The docs' experiment as it stands there: seeds 1–12, three games each (36 matches of 10
 /// simulated minutes, two played at a time). It fails unless `sim-fast`'s fitted M_exit is
-/// larger than `sim-base`'s. On free play the fitted slope is flat (0.3–0.5 per metre), so what
-/// makes M_exit larger is the faster team's higher steal rate, most of it at contact, not a
-/// threat from farther away, and the difference is not beyond the bootstrap's spread: with 100
-/// replicates `sim-fast`'s 95 % interval reaches down to `sim-base`'s value (`docs/threat.md`).
-/// Seeds 1–2 alone (6 games) were the check until 2026-12-25: at that size the order of the
-/// two fits followed the games' noise (`docs/threat.md`, "The 2-seed check").
+/// larger than `sim-base`'s and `sim-base`'s value lies below `sim-fast`'s 95 % bootstrap
+/// interval, i.e. the difference is beyond the faster fit's spread. On free play the fitted
+/// slope is flat (0.3–0.5 per metre), so what makes M_exit larger is the faster team's higher
+/// steal rate, most of it at contact, not a threat from farther away (`docs/threat.md`).
+/// Seeds 1–6 (18 games) were the check until 2026-12-25: their point values were in this
+/// order, but `sim-fast`'s interval reached down to `sim-base`'s value; seeds 1–2 alone (6
+/// games) before that followed the games' noise (`docs/threat.md`, "The 2-seed check").
 #[test]
-#[ignore = "plays 18 games of 10 simulated minutes and fits them (about 4 minutes on 2 cores \
+#[ignore = "plays 36 games of 10 simulated minutes and fits them (about 6 minutes on 2 cores \
             in the dev profile); measured in docs/threat.md"]
 fn a_faster_opponent_gets_a_larger_fitted_threat_distance() {
     let dir = tempfile::tempdir().unwrap();
-    let games: Vec<(&str, String, Vec<String>)> = ["1", "2", "3", "4", "5", "6"]
-        .into_iter()
+    let seeds: Vec<String> = (1..=12).map(|s| s.to_string()).collect();
+    let games: Vec<(&str, String, Vec<String>)> = seeds
+        .iter()
+        .map(String::as_str)
         .flat_map(|seed| experiment_games(seed).map(|(name, extra)| (seed, name, extra)))
         .collect();
     let logs: Vec<std::path::PathBuf> = games
@@ -209,10 +212,13 @@ fn a_faster_opponent_gets_a_larger_fitted_threat_distance() {
     let rows: Vec<Value> = serde_json::from_str(&out).unwrap();
     let (fast, base) = (row(&rows, "sim-fast"), row(&rows, "sim-base"));
     let m_exit = |r: &Value| r["m_exit"].as_f64().unwrap();
-    assert!(
-        m_exit(fast) > m_exit(base),
-        "M_exit: sim-fast {} vs sim-base {}",
+    let low = |r: &Value| r["m_exit_ci"][0].as_f64().unwrap();
+    eprintln!(
+        "M_exit: sim-fast {} (95 % from {}), sim-base {}",
         m_exit(fast),
+        low(fast),
         m_exit(base)
     );
+    assert!(m_exit(fast) > m_exit(base));
+    assert!(low(fast) > m_exit(base));
 }
