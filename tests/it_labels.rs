@@ -203,7 +203,7 @@ fn e_stays_a_probability_and_its_reliability_is_printed() {
 /// at high E are misdirected kicks and failed receptions, which E does not rate), so it does
 /// not run by default; `cargo test -- --ignored` shows it failing.
 #[test]
-#[ignore = "issue #20: measured 20/27 = 0.74 completed above E = 0.3 against 17/20 = 0.85 at or below; the failures above are 4 misdirected kicks gone out and 2 balls rolling past their receiver (docs/labels.md)"]
+#[ignore = "issue #20, blocked: measured 20/27 = 0.74 completed above E = 0.3 against 17/20 = 0.85 at or below; the failures above are 4 misdirected kicks gone out and 2 balls rolling past their receiver (docs/labels.md)"]
 fn e_is_calibrated_completed_passes_rise_with_it() {
     let total = reliability_table();
     // The property a probability must have: passes it rates above 0.3 complete more often
