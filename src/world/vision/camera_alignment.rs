@@ -6,10 +6,10 @@
 //! of camera b is paired with camera a's position at the same instant, interpolated between
 //! the two detections of camera a that bracket it (at most [`INTERPOLATE_MAX_S`] apart), so
 //! the pair needs no velocity estimate. A ball at rest seen by two cameras within
-//! [`PAIR_WINDOW_S`] is one too. Each camera c gets a small rigid correction — a shift d_c and a rotation θ_c
-//! about the camera's own position o_c (from the calibration): p ↦ p + d_c + θ_c·J(p − o_c),
-//! J the quarter turn — and the corrections are the least-squares solution making all
-//! observations agree. What the overlaps cannot tell (all cameras shifted or turned
+//! [`PAIR_WINDOW_S`] is one too. Each camera c gets a small rigid correction — a shift d_c
+//! and a rotation θ_c about the camera's own position o_c (from the calibration):
+//! p ↦ p + d_c + θ_c·J(p − o_c), J the quarter turn — and the corrections are the
+//! least-squares solution making all observations agree. What the overlaps cannot tell (all cameras shifted or turned
 //! together) is pinned by a weak prior towards zero, so the corrections have zero mean: the
 //! field is where the cameras agree on average. The solve (3 unknowns per camera) runs once
 //! per [`SOLVE_EVERY_S`] of capture time from sums accumulated over the whole game, so
@@ -476,13 +476,14 @@ mod tests {
     }
 
     /// Robots 1 and 2 on `path` for `frames` frames at 60 Hz, each seen by the two cameras
-    /// whose overlap it is in, the second 8 ms after the first; the first camera's frames
-    /// with `i % drop_every == 0` are dropped. Returns how far apart the raw views were at most.
+    /// whose overlap it is in, the second 8 ms after the first; with `drop_every` the first
+    /// camera's frames with `i % drop_every == 0` are dropped. Returns how far apart the raw
+    /// views were at most.
     fn drive_along_seams(
         alignment: &mut CameraAlignment,
         path: impl Fn(u32, f64) -> Vector2<f64>,
         frames: u32,
-        drop_every: u32,
+        drop_every: Option<u32>,
     ) -> f64 {
         let mut worst_raw = 0.0f64;
         for i in 0..frames {
@@ -496,7 +497,7 @@ mod tests {
                     _ => (0, 1),
                 };
                 worst_raw = worst_raw.max((seen(a, p) - seen(b, p)).norm());
-                if i % drop_every != 0 {
+                if drop_every.is_none_or(|n| i % n != 0) {
                     alignment.observe((0, robot), a as u32, t, seen(a, p));
                 }
                 alignment.observe((0, robot), b as u32, t + 0.008, seen(b, q));
@@ -526,7 +527,7 @@ mod tests {
     fn seams_are_closed_and_positions_corrected() {
         let mut alignment = CameraAlignment::default();
         alignment.set_cameras(&cameras());
-        let worst_raw = drive_along_seams(&mut alignment, truth, 3000, u32::MAX);
+        let worst_raw = drive_along_seams(&mut alignment, truth, 3000, None);
         assert!(alignment.pairs() > 5000);
         assert!(worst_raw > 0.02, "the cameras disagree by {worst_raw}");
         assert_errors_recovered(&alignment);
@@ -556,7 +557,7 @@ mod tests {
                 Vector2::new(0.05 * t.cos(), 0.9 * s)
             }
         };
-        drive_along_seams(&mut alignment, path, 6000, 10);
+        drive_along_seams(&mut alignment, path, 6000, Some(10));
         assert_errors_recovered(&alignment);
         // One robot seen by camera 0, then by camera 1, then by camera 0 again 50 ms later.
         let mut gap = CameraAlignment::default();
