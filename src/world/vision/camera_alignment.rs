@@ -27,9 +27,8 @@ pub const PAIR_WINDOW_S: f64 = 0.017;
 /// camera frames at 60 Hz (one frame dropped). A robot accelerating at 4 m/s² (more than the
 /// 3 m/s² SSL robots use, executor-practice.md) departs from the straight line by at most
 /// a·Δt²/8 = 0.6 mm over it, a seventh of one pair's σ ([`PAIR_SIGMA_M`]). Extrapolating with
-/// the filter's velocity instead, whose lag under acceleration is a tenth of a metre per
-/// second, biased pairs 8–17 ms apart by millimetres in the direction the robots accelerated,
-/// which averages out only over minutes of play.
+/// the filter's velocity instead, which lags when a robot accelerates, left the realism log's
+/// vision robots at 8.55 mm against 7.31 mm (docs/world.md, "Camera seams").
 pub const INTERPOLATE_MAX_S: f64 = 0.034;
 /// Recent detections kept per robot for the interpolation: every camera over
 /// [`INTERPOLATE_MAX_S`] (eight cameras × three frames), bounded whatever the input.
