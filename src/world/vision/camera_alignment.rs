@@ -100,8 +100,11 @@ pub struct CameraAlignment {
     centres: BTreeMap<u32, Vector2<f64>>,
     /// Normal equations over (shift x, shift y, rotation) per camera, in `centres` order.
     normal: Option<(DMatrix<f64>, DVector<f64>)>,
-    /// Recent raw detections of each robot, in capture order, every camera.
+    /// Recent raw detections of each robot, in capture order, every camera; robots not seen
+    /// within [`INTERPOLATE_MAX_S`] are dropped once per [`SOLVE_EVERY_S`], so misread or
+    /// garbage ids do not accumulate.
     robot_seen: BTreeMap<(u8, u32), VecDeque<Seen>>,
+    last_prune_t: Option<f64>,
     /// The last resting ball detection.
     ball_last: Option<Seen>,
     /// Recent ball detections (time, position) by camera, for the rest test.
@@ -270,8 +273,20 @@ impl CameraAlignment {
         self.solve_when_due(t);
     }
 
-    /// Solves once [`MIN_PAIRS`] are in, then every [`SOLVE_EVERY_S`] of capture time.
+    /// Solves once [`MIN_PAIRS`] are in, then every [`SOLVE_EVERY_S`] of capture time; drops
+    /// the robots not seen lately on the same cadence.
     fn solve_when_due(&mut self, t: f64) {
+        if self
+            .last_prune_t
+            .is_none_or(|last| t - last >= SOLVE_EVERY_S)
+        {
+            self.robot_seen.retain(|_, history| {
+                history
+                    .back()
+                    .is_some_and(|seen| t - seen.t <= INTERPOLATE_MAX_S)
+            });
+            self.last_prune_t = Some(t);
+        }
         let due = self
             .last_solve_t
             .is_none_or(|last| t - last >= SOLVE_EVERY_S);
@@ -568,6 +583,22 @@ mod tests {
             gap.observe((0, 1), 0, t + 0.05, Vector2::new(0.0, -1.5));
         }
         assert_eq!(gap.pairs(), 0);
+        // A new id every frame (misreads, garbage): at most one prune interval's ids are kept,
+        // the 60 frames of one second at 60 Hz, plus the one a prune keeps and the frame at
+        // which the next falls due.
+        for k in 0..6000u32 {
+            gap.observe(
+                (1, k),
+                0,
+                400.0 + f64::from(k) / 60.0,
+                Vector2::new(0.0, 1.0),
+            );
+        }
+        assert!(
+            gap.robot_seen.len() <= 62,
+            "{} robots kept",
+            gap.robot_seen.len()
+        );
     }
 
     #[test]
