@@ -126,6 +126,16 @@ fn a_ball_leaving_the_field_ends_everything() {
     assert!(kick[0].end_pos.y > 4.5 + 0.0215);
 }
 
+/// The ball on A's dribbler at (0.1115, `y`) until 0.5 s, then kicked along +x at `speed`
+/// (m/s), without friction.
+fn kicked_along_x(t: f64, y: f64, speed: f64) -> (f64, f64, f64, f64) {
+    if t < 0.5 {
+        (0.1115, y, 0.0, 0.0)
+    } else {
+        (0.1115 + speed * (t - 0.5), y, speed, 0.0)
+    }
+}
+
 /// A kicks along +x at 4 m/s (`kicked_ball`) among `robots`, and the ball comes to rest
 /// against whatever stands at x = 3 m (its centre a robot radius plus a ball radius short of
 /// it). Returns the events and when the ball arrived there.
@@ -169,11 +179,7 @@ fn a_deflection_that_ends_uncontrolled_is_deflected() {
     // A clears along y = 1.2 (beside the goal mouth); opponent C, 0.1 m beside the line,
     // brushes the ball, which rolls on over the goal line: `deflected`, C touched it.
     let events = run(3.0, |t| {
-        let ball = if t < 0.5 {
-            (0.1115, 1.2, 0.0, 0.0)
-        } else {
-            (0.1115 + 4.0 * (t - 0.5), 1.2, 4.0, 0.0)
-        };
+        let ball = kicked_along_x(t, 1.2, 4.0);
         frame(
             t,
             ball,
@@ -300,10 +306,8 @@ fn the_target_comes_from_the_path_before_anyone_else_touched_the_ball() {
     // pass to B, deflected by C.
     let graze = 0.5 + (0.6 - 0.1115) / 3.0;
     let events = run(3.0, |t| {
-        let ball = if t < 0.5 {
-            (0.1115, 0.0, 0.0, 0.0)
-        } else if t < graze {
-            (0.1115 + 3.0 * (t - 0.5), 0.0, 3.0, 0.0)
+        let ball = if t < graze {
+            kicked_along_x(t, 0.0, 3.0)
         } else if t < graze + 0.4 {
             let since = t - graze;
             (0.6 + 1.5 * since, -2.0 * since, 1.5, -2.0)
@@ -332,11 +336,7 @@ fn the_target_comes_from_the_first_part_of_the_path() {
     // decided (0.15 s), then runs onto the line at 2 m/s from 0.8 s: what B did later does
     // not make the kick a pass; the ray also misses the goal mouth (y = 1.5): a clear.
     let events = run(1.5, |t| {
-        let ball = if t < 0.5 {
-            (0.1115, 1.5, 0.0, 0.0)
-        } else {
-            (0.1115 + 4.0 * (t - 0.5), 1.5, 4.0, 0.0)
-        };
+        let ball = kicked_along_x(t, 1.5, 4.0);
         let mut b = robot(B, 3.0, 2.5, std::f64::consts::PI);
         if t >= 0.8 {
             b.pos.y -= (2.0 * (t - 0.8)).min(1.0);
@@ -369,10 +369,8 @@ fn a_graze_is_a_deflection_once_the_ball_turns() {
     ] {
         let turn = f64::to_radians(turn_deg);
         let events = run(3.0, |t| {
-            let ball = if t < 0.5 {
-                (0.1115, 1.2, 0.0, 0.0)
-            } else if t < pass_c {
-                (0.1115 + 4.0 * (t - 0.5), 1.2, 4.0, 0.0)
+            let ball = if t < pass_c {
+                kicked_along_x(t, 1.2, 4.0)
             } else {
                 let (vx, vy) = (4.0 * turn.cos(), 4.0 * turn.sin());
                 (1.5 + vx * (t - pass_c), 1.2 + vy * (t - pass_c), vx, vy)
