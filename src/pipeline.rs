@@ -176,15 +176,7 @@ pub fn label_log_observed(
     on_frame: &mut dyn FnMut(&Frame),
     on_event: &mut dyn FnMut(&Event),
 ) -> anyhow::Result<LabelRun> {
-    let mut detector = EventDetector::new(config.events.clone());
-    let mut labeler = Labeler::new(
-        match_name(path),
-        config.events.clone(),
-        config.labels.clone(),
-    );
-    let mut events = Vec::new();
-    let mut teams = (String::new(), String::new());
-    let mut analysis = Vec::new();
+    let mut labelling = FrameLabelling::new(match_name(path), config);
     let Streamed {
         mut diagnostics,
         first_receive_ns,
@@ -196,48 +188,98 @@ pub fn label_log_observed(
         &mut |_| {},
         &mut |frame| {
             on_frame(&frame);
-            detector.push(&frame, &mut events);
-            if !frame.referee.yellow_name.is_empty() {
-                teams = (
-                    frame.referee.yellow_name.clone(),
-                    frame.referee.blue_name.clone(),
-                );
-            }
-            labeler.push_frame(frame);
-            for event in events.drain(..) {
-                on_event(&event);
-                labeler.push_event(&event);
-            }
+            labelling.push(frame, on_event);
         },
     )?;
-    detector.finish(&mut events);
-    for event in events.drain(..) {
-        on_event(&event);
-        labeler.push_event(&event);
-    }
-    analysis.extend(gap_warnings(&detector));
-    let labels = labeler.finish();
-    for missing in labeler.unlabelled() {
-        diagnostics.unlabelled_possessions += 1;
-        analysis.push(format!(
-            "the possession of {} {} from {:.3} to {:.3} s could not be labelled: {} (nearest \
-             frame allowed {NEAREST_FRAME_S} s away)",
-            missing.robot.team.name(),
-            missing.robot.id,
-            missing.t_start_s,
-            missing.t_end_s,
-            missing.reason,
-        ));
-    }
-    for message in analysis {
+    let labelled = labelling.finish(on_event);
+    diagnostics.unlabelled_possessions += labelled.unlabelled;
+    for message in labelled.warnings {
         diagnostics.warn(WarningKind::Analysis, None, message);
     }
     Ok(LabelRun {
-        labels,
+        labels: labelled.labels,
         diagnostics,
-        teams,
+        teams: labelled.teams,
         first_receive_ns,
     })
+}
+
+/// The event and label stages over a stream of frames, whatever made them: the world model
+/// from a log ([`label_log_observed`]) or a simulator's true state (`validate --true-frames`).
+pub struct FrameLabelling {
+    detector: EventDetector,
+    labeler: Labeler,
+    events: Vec<Event>,
+    teams: (String, String),
+}
+
+/// What [`FrameLabelling::finish`] hands back.
+#[derive(Debug)]
+pub struct FramesLabelled {
+    pub labels: Vec<PossessionLabel>,
+    /// Team names (yellow, blue) from the frames' referee state; empty when it gave none.
+    pub teams: (String, String),
+    /// Possessions that could not be labelled (each is also one of `warnings`).
+    pub unlabelled: u64,
+    /// The analysis warnings: recording gaps and the possessions not labelled.
+    pub warnings: Vec<String>,
+}
+
+impl FrameLabelling {
+    pub fn new(match_name: impl Into<String>, config: &Config) -> Self {
+        FrameLabelling {
+            detector: EventDetector::new(config.events.clone()),
+            labeler: Labeler::new(match_name, config.events.clone(), config.labels.clone()),
+            events: Vec::new(),
+            teams: (String::new(), String::new()),
+        }
+    }
+
+    /// Takes the next frame; `on_event` sees every event the detector settles at it.
+    pub fn push(&mut self, frame: Frame, on_event: &mut dyn FnMut(&Event)) {
+        self.detector.push(&frame, &mut self.events);
+        if !frame.referee.yellow_name.is_empty() {
+            self.teams = (
+                frame.referee.yellow_name.clone(),
+                frame.referee.blue_name.clone(),
+            );
+        }
+        self.labeler.push_frame(frame);
+        self.hand_on(on_event);
+    }
+
+    /// Ends the stream: settles what is open and labels every possession.
+    pub fn finish(mut self, on_event: &mut dyn FnMut(&Event)) -> FramesLabelled {
+        self.detector.finish(&mut self.events);
+        self.hand_on(on_event);
+        let mut warnings = gap_warnings(&self.detector);
+        let labels = self.labeler.finish();
+        let unlabelled = self.labeler.unlabelled();
+        for missing in unlabelled {
+            warnings.push(format!(
+                "the possession of {} {} from {:.3} to {:.3} s could not be labelled: {} \
+                 (nearest frame allowed {NEAREST_FRAME_S} s away)",
+                missing.robot.team.name(),
+                missing.robot.id,
+                missing.t_start_s,
+                missing.t_end_s,
+                missing.reason,
+            ));
+        }
+        FramesLabelled {
+            labels,
+            teams: self.teams,
+            unlabelled: unlabelled.len() as u64,
+            warnings,
+        }
+    }
+
+    fn hand_on(&mut self, on_event: &mut dyn FnMut(&Event)) {
+        for event in self.events.drain(..) {
+            on_event(&event);
+            self.labeler.push_event(&event);
+        }
+    }
 }
 
 /// One warning per recording gap the detector met (and one for those not kept).

@@ -60,6 +60,7 @@ fn a_short_validate_reports_every_field_and_its_recording_opens_everywhere() {
     let report = finished_report(&out);
     assert_eq!(report["seed"], 3);
     assert_eq!(report["minutes"], 0.5);
+    assert_eq!(report["source"], "vision");
     assert!(
         report["version"]
             .as_str()
@@ -182,6 +183,53 @@ fn twenty_minutes_meet_every_target() {
         .collect();
     assert!(missed.is_empty(), "missed: {missed:?}");
     assert_eq!(code(&out), 0);
+}
+
+#[test]
+fn on_the_true_frames_the_labeller_finds_exactly_the_truths_possessions() {
+    // The truth's possessions are the events' detector on the true frames; `--true-frames`
+    // hands the labeller those same frames, so every possession matches, in the game and in
+    // ρ's episodes, and the per-frame targets (perception only) are not checked.
+    let out = run(&[
+        "--quiet",
+        "validate",
+        "--minutes",
+        "0.5",
+        "--seed",
+        "3",
+        "--true-frames",
+        "--experiments",
+        "--episodes",
+        "1",
+        "--format",
+        "json",
+    ]);
+    let report = finished_report(&out);
+    assert_eq!(report["source"], "true-frames");
+    assert_eq!(report["frames_compared"], 0);
+    assert!(report["p_frame_agreement"].is_null());
+    let n = |v: &serde_json::Value| v.as_u64().unwrap();
+    let possessions = n(&report["possessions_true"]);
+    assert!(possessions >= 1);
+    assert_eq!(n(&report["possessions_labelled"]), possessions);
+    assert_eq!(n(&report["possessions_matched"]), possessions);
+    let e = &report["experiments"];
+    let rho = n(&e["rho_possessions_true"]);
+    assert!(rho >= 32, "every episode gives ρ the ball: {rho}");
+    assert_eq!(n(&e["rho_possessions_labelled"]), rho);
+    assert_eq!(n(&e["rho_possessions_matched"]), rho);
+    let metrics: Vec<&str> = report["targets"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| t["metric"].as_str().unwrap())
+        .collect();
+    assert!(metrics.contains(&"maneuver_accuracy"));
+    assert!(metrics.contains(&"experiments.maneuver_accuracy"));
+    assert!(
+        !metrics.iter().any(|m| m.ends_with("frame_agreement")),
+        "{metrics:?}"
+    );
 }
 
 #[test]

@@ -22,7 +22,7 @@ use crate::sim::game::lineup::{Lineup, check_speed_scale};
 use crate::sim::game::teams::GameDecision;
 use crate::sim::game::{Game, GameConfig, GameSpec, run_game};
 use crate::sim::vision::receive_ns_at;
-use crate::world::Team;
+use crate::world::{Frame, Team};
 
 /// The MCAP topic of the game's decisions: one JSON message per ball-playing robot per tick.
 pub(super) const DECISIONS_TOPIC: &str = "/ssl_skills/decisions";
@@ -95,6 +95,7 @@ pub(super) fn play(
     minutes: f64,
     seed: u64,
     lineup: Lineup,
+    on_true_frame: &mut dyn FnMut(&Frame),
 ) -> anyhow::Result<Game> {
     if !(minutes > 0.0 && minutes.is_finite()) {
         bail!("--minutes must be a positive number, not {minutes}");
@@ -114,6 +115,7 @@ pub(super) fn play(
             lineup,
         },
         &mut perception,
+        on_true_frame,
     ))
 }
 
@@ -220,7 +222,7 @@ pub(super) fn run(
         "{} (×{}) : {} (×{})",
         lineup.yellow.name, lineup.yellow.speed_scale, lineup.blue.name, lineup.blue.speed_scale
     );
-    let game = play(context, minutes, seed, lineup)?;
+    let game = play(context, minutes, seed, lineup, &mut |_| {})?;
     write_game(path, &game, context.config.sim.vision.processing_s)
         .with_context(|| format!("writing {}", path.display()))?;
     if !context.quiet {

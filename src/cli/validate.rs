@@ -16,10 +16,11 @@ use clap::Args;
 use super::simulate::{episode_name, experiment_executor, run_one};
 use super::simulate_game::{play, write_game, write_log};
 use super::{Context, Outcome, VERSION};
-use crate::events::Event;
+use crate::events::{Event, Kick};
 use crate::input::{OpenOptions, WriteOptions};
 use crate::output::validation_table::{ValidationFormat, write_report};
-use crate::pipeline::label_log_observed;
+use crate::pipeline::{FrameLabelling, label_log_observed};
+use crate::sim::game::Game;
 use crate::sim::game::lineup::Lineup;
 use crate::sim::scenario::{self, Approach, Experiment};
 use crate::sim::vision::EPOCH_NS;
@@ -27,7 +28,8 @@ use crate::sim::{episode_specs, run_all};
 use crate::validation::experiments::{
     EpisodeCheck, ExperimentsReport, check_episode, episode_truth,
 };
-use crate::validation::{FrameComparer, Labelled, RunInfo, compare};
+use crate::validation::{FrameComparer, FrameSource, Labelled, RunInfo, compare};
+use crate::world::Frame;
 
 #[derive(Debug, Args)]
 pub(super) struct ValidateArgs {
@@ -53,39 +55,50 @@ pub(super) struct ValidateArgs {
     /// With `--experiments`: episodes per cell and approach (8 cells × 4 approaches each).
     #[arg(long, default_value_t = 2, value_name = "N")]
     episodes: u32,
+    /// Label the simulator's true state at every frame instead of the recording's vision:
+    /// no camera noise, no world model. What still disagrees is a difference of definition
+    /// between the labeller and the executor, not of perception.
+    #[arg(long)]
+    true_frames: bool,
 }
 
 pub(super) fn run(context: &Context, args: &ValidateArgs) -> anyhow::Result<Outcome> {
     if args.experiments && args.episodes == 0 {
         bail!("--episodes must be at least 1");
     }
-    let game = play(context, args.minutes, args.seed, Lineup::default())?;
-    let processing_s = context.config.sim.vision.processing_s;
-    let temporary = args
-        .record
-        .is_none()
-        .then(|| temporary_path(&format!("{}", args.seed)));
-    let path = args
-        .record
-        .clone()
-        .or_else(|| temporary.clone())
-        .expect("one of the two");
-    write_game(&path, &game, processing_s)
-        .with_context(|| format!("writing {}", path.display()))?;
+    let source = if args.true_frames {
+        FrameSource::TrueFrames
+    } else {
+        FrameSource::Vision
+    };
+    let mut labelling = args
+        .true_frames
+        .then(|| TrueFrameLabelling::new(&format!("validate-{}", args.seed), context));
+    let game = play(
+        context,
+        args.minutes,
+        args.seed,
+        Lineup::default(),
+        &mut |frame| {
+            if let Some(labelling) = &mut labelling {
+                labelling.push(frame);
+            }
+        },
+    )?;
     let mut frames = FrameComparer::new(&game.truth.frames, 0.0, context.config.labels.clone());
-    let labelled = relabel(context, &path, &mut frames);
-    if let Some(temporary) = &temporary {
-        // Best effort: a temporary file left behind is only litter.
-        let _ = std::fs::remove_file(temporary);
-    }
+    let labelled = match labelling {
+        Some(labelling) => Ok(labelling.finish()),
+        None => relabel_recording(context, &game, args, &mut frames),
+    };
     let info = RunInfo {
         seed: args.seed,
         minutes: args.minutes,
         version: VERSION.to_owned(),
+        source,
     };
     let mut report = compare(&info, &game.truth, &labelled?, &frames);
     if args.experiments {
-        report.add_experiments(experiments(context, args.episodes, args.seed)?);
+        report.add_experiments(experiments(context, args.episodes, args.seed, source)?);
     }
     let stdout = io::stdout();
     let mut out = BufWriter::new(stdout.lock());
@@ -96,6 +109,72 @@ pub(super) fn run(context: &Context, args: &ValidateArgs) -> anyhow::Result<Outc
     } else {
         Outcome::Failed
     })
+}
+
+/// Records the game (at `--record`, or in a temporary file) and labels the recording.
+fn relabel_recording(
+    context: &Context,
+    game: &Game,
+    args: &ValidateArgs,
+    frames: &mut FrameComparer<'_>,
+) -> anyhow::Result<Labelled> {
+    let processing_s = context.config.sim.vision.processing_s;
+    let temporary = args
+        .record
+        .is_none()
+        .then(|| temporary_path(&format!("{}", args.seed)));
+    let path = args
+        .record
+        .clone()
+        .or_else(|| temporary.clone())
+        .expect("one of the two");
+    write_game(&path, game, processing_s).with_context(|| format!("writing {}", path.display()))?;
+    let labelled = relabel(context, &path, frames);
+    if let Some(temporary) = &temporary {
+        // Best effort: a temporary file left behind is only litter.
+        let _ = std::fs::remove_file(temporary);
+    }
+    labelled
+}
+
+/// The event and label stages over the simulator's true frames, as they come
+/// (`--true-frames`); the simulated clock is the frames' clock, so no offset.
+struct TrueFrameLabelling {
+    labelling: FrameLabelling,
+    kicks: Vec<Kick>,
+}
+
+impl TrueFrameLabelling {
+    fn new(name: &str, context: &Context) -> Self {
+        TrueFrameLabelling {
+            labelling: FrameLabelling::new(name, &context.config),
+            kicks: Vec::new(),
+        }
+    }
+
+    fn push(&mut self, frame: &Frame) {
+        let kicks = &mut self.kicks;
+        self.labelling
+            .push(frame.clone(), &mut |event| keep_kick(event, kicks));
+    }
+
+    /// Ends the stream. P and A per frame are not compared: on the true frames both sides
+    /// would evaluate the same predicates on the same state.
+    fn finish(mut self) -> Labelled {
+        let kicks = &mut self.kicks;
+        let labelled = self.labelling.finish(&mut |event| keep_kick(event, kicks));
+        Labelled {
+            kicks: self.kicks,
+            labels: labelled.labels,
+            offset_s: 0.0,
+        }
+    }
+}
+
+fn keep_kick(event: &Event, kicks: &mut Vec<Kick>) {
+    if let Event::Kick(kick) = event {
+        kicks.push(kick.clone());
+    }
 }
 
 /// A file in the temporary directory for one recording of this process.
@@ -146,7 +225,12 @@ fn relabel(
 
 /// The EXP1 and EXP2 episodes, `episodes` per cell and approach, each recorded, re-labelled
 /// and checked (in parallel; the figures do not depend on the thread count).
-fn experiments(context: &Context, episodes: u32, seed: u64) -> anyhow::Result<ExperimentsReport> {
+fn experiments(
+    context: &Context,
+    episodes: u32,
+    seed: u64,
+    source: FrameSource,
+) -> anyhow::Result<ExperimentsReport> {
     let cells: Vec<_> = [Experiment::Exp1, Experiment::Exp2]
         .into_iter()
         .flat_map(scenario::cells)
@@ -160,21 +244,31 @@ fn experiments(context: &Context, episodes: u32, seed: u64) -> anyhow::Result<Ex
             let (result, recording) = run_one(&params, &executor, spec, false, true);
             let recording = recording.expect("asked to record");
             let truth = episode_truth(&recording, &context.config.events, &context.config.labels);
-            let path = temporary_path(&format!("{seed}-{}", episode_name(spec)));
-            let written = File::create(&path)
-                .map_err(anyhow::Error::from)
-                .and_then(|file| {
-                    write_log(
-                        BufWriter::new(file),
-                        &recording.packets,
-                        WriteOptions::default(),
-                    )
-                })
-                .with_context(|| format!("writing {}", path.display()));
             let mut frames = FrameComparer::new(&truth.frames, 0.0, context.config.labels.clone());
-            let labelled = written.and_then(|()| relabel(context, &path, &mut frames));
-            // Best effort, as for the game's recording.
-            let _ = std::fs::remove_file(&path);
+            let labelled = match source {
+                FrameSource::TrueFrames => {
+                    let mut labelling = TrueFrameLabelling::new(&episode_name(spec), context);
+                    recording.truth.iter().for_each(|f| labelling.push(f));
+                    Ok(labelling.finish())
+                }
+                FrameSource::Vision => {
+                    let path = temporary_path(&format!("{seed}-{}", episode_name(spec)));
+                    let written = File::create(&path)
+                        .map_err(anyhow::Error::from)
+                        .and_then(|file| {
+                            write_log(
+                                BufWriter::new(file),
+                                &recording.packets,
+                                WriteOptions::default(),
+                            )
+                        })
+                        .with_context(|| format!("writing {}", path.display()));
+                    let labelled = written.and_then(|()| relabel(context, &path, &mut frames));
+                    // Best effort, as for the game's recording.
+                    let _ = std::fs::remove_file(&path);
+                    labelled
+                }
+            };
             Ok(check_episode(
                 spec.cell.experiment,
                 spec.approach,

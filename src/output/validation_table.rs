@@ -291,8 +291,11 @@ pub fn write_report(
     }
     let markdown = format == ValidationFormat::Markdown;
     let header = format!(
-        "validate: seed {}, {} simulated minutes, ssl-skills {}",
-        r.seed, r.minutes, r.version
+        "validate: seed {}, {} simulated minutes, labelled from {}, ssl-skills {}",
+        r.seed,
+        r.minutes,
+        r.source.name(),
+        r.version
     );
     writeln!(out, "{header}{}", if markdown { "\n" } else { "" })?;
     write_lines(out, lines(r), markdown)?;

@@ -394,16 +394,21 @@ impl ExperimentsReport {
 /// A figure of the experiments' report that has a target.
 type Figure = fn(&ExperimentsReport) -> Option<f64>;
 
-/// The targets (#15) as they apply to the episodes: the maneuver (of the forced
-/// approaches, whose truth is exact) ≥ 0.90, the pass against the judge (reached ρ₂, the
-/// judge's definition) ≥ 0.98 (the pass outcome's target), P and A per frame ≥ 0.98.
-pub const TARGETS: [(&str, f64, Figure); 4] = [
+/// The per-frame targets (#15) as they apply to the episodes: P and A ≥ 0.98 (not
+/// checked on the true frames, as the game's, [`super::FRAME_TARGETS`]).
+pub const FRAME_TARGETS: [(&str, f64, Figure); 2] = [
     ("experiments.p_frame_agreement", 0.98, |r| {
         r.p_frame_agreement
     }),
     ("experiments.a_frame_agreement", 0.98, |r| {
         r.a_frame_agreement
     }),
+];
+
+/// The other targets (#15) as they apply to the episodes: the maneuver (of the forced
+/// approaches, whose truth is exact) ≥ 0.90, the pass against the judge (reached ρ₂, the
+/// judge's definition) ≥ 0.98 (the pass outcome's target).
+pub const TARGETS: [(&str, f64, Figure); 2] = [
     ("experiments.maneuver_accuracy", 0.90, |r| {
         r.maneuver_accuracy
     }),

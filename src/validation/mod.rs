@@ -125,6 +125,8 @@ pub struct ValidationReport {
     pub minutes: f64,
     /// `ssl-skills` version (and commit, when built from git).
     pub version: String,
+    /// What the labeller read: `vision` (the recording) or `true-frames`.
+    pub source: FrameSource,
     pub frames_compared: u64,
     pub p_frame_agreement: Option<f64>,
     pub a_frame_agreement: Option<f64>,
@@ -168,11 +170,17 @@ pub struct ValidationReport {
 }
 
 impl ValidationReport {
-    /// Adds the episodes' figures and their targets ([`experiments::TARGETS`]).
+    /// Adds the episodes' figures and their targets ([`experiments::TARGETS`], and
+    /// [`experiments::FRAME_TARGETS`] on vision).
     pub fn add_experiments(&mut self, report: experiments::ExperimentsReport) {
+        let frame_targets = match self.source {
+            FrameSource::Vision => &experiments::FRAME_TARGETS[..],
+            FrameSource::TrueFrames => &[],
+        };
         self.targets.extend(
-            experiments::TARGETS
+            frame_targets
                 .iter()
+                .chain(&experiments::TARGETS)
                 .map(|&(metric, target, figure)| check(metric, target, figure(&report))),
         );
         self.all_targets_met = self.targets.iter().all(|t| t.met);
@@ -192,12 +200,17 @@ fn check(metric: &'static str, target: f64, value: Option<f64>) -> TargetCheck {
 /// A figure of the report that has a target.
 type Figure = fn(&ValidationReport) -> Option<f64>;
 
-/// The targets (#15): P and A per frame ≥ 0.98, maneuver and SDA ≥ 0.90, kicks
-/// (precision and recall) ≥ 0.98, pass outcome ≥ 0.98, and every Table 1 cell within (the
-/// share of cells within = 1).
-pub const TARGETS: [(&str, f64, Figure); 8] = [
+/// The per-frame targets (#15): P and A ≥ 0.98. They measure perception only (the
+/// same predicates on the perceived and the true frame), so they are not checked when the
+/// labeller reads the true frames.
+pub const FRAME_TARGETS: [(&str, f64, Figure); 2] = [
     ("p_frame_agreement", 0.98, |r| r.p_frame_agreement),
     ("a_frame_agreement", 0.98, |r| r.a_frame_agreement),
+];
+
+/// The other targets (#15): maneuver and SDA ≥ 0.90, kicks (precision and recall)
+/// ≥ 0.98, pass outcome ≥ 0.98, and every Table 1 cell within (the share of cells within = 1).
+pub const TARGETS: [(&str, f64, Figure); 6] = [
     ("maneuver_accuracy", 0.90, |r| r.maneuver_accuracy),
     ("sda_accuracy", 0.90, |r| r.sda_accuracy),
     ("kick_precision", 0.98, |r| r.kick_precision),
@@ -262,6 +275,27 @@ pub struct RunInfo {
     pub seed: u64,
     pub minutes: f64,
     pub version: String,
+    pub source: FrameSource,
+}
+
+/// What the labeller was given to read.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FrameSource {
+    /// The game's recording: rendered, noisy vision through the world model, as a log.
+    Vision,
+    /// The simulator's true state at every frame, without vision or the world model: what is
+    /// left to disagree is the labeller's definitions against the executor's.
+    TrueFrames,
+}
+
+impl FrameSource {
+    pub fn name(self) -> &'static str {
+        match self {
+            FrameSource::Vision => "vision",
+            FrameSource::TrueFrames => "true frames",
+        }
+    }
 }
 
 /// Compares the labeller's view with the truth; `frames` is the finished [`FrameComparer`].
@@ -376,6 +410,7 @@ pub fn compare(
         seed: run.seed,
         minutes: run.minutes,
         version: run.version.clone(),
+        source: run.source,
         frames_compared: frames.compared,
         p_frame_agreement: ratio(frames.threat_agree, frames.compared),
         a_frame_agreement: ratio(frames.aligned_agree, frames.compared),
@@ -408,8 +443,13 @@ pub fn compare(
         all_targets_met: false,
         experiments: None,
     };
-    report.targets = TARGETS
+    let frame_targets = match run.source {
+        FrameSource::Vision => &FRAME_TARGETS[..],
+        FrameSource::TrueFrames => &[],
+    };
+    report.targets = frame_targets
         .iter()
+        .chain(&TARGETS)
         .map(|&(metric, target, figure)| check(metric, target, figure(&report)))
         .collect();
     report.all_targets_met = report.targets.iter().all(|t| t.met);
@@ -540,6 +580,7 @@ mod tests {
             seed: 9,
             minutes: 1.0,
             version: "test".into(),
+            source: FrameSource::Vision,
         };
         let r = compare(&run, &truth, &labelled, &frames);
         assert_eq!((r.kicks_matched, r.kicks_detected, r.kicks_true), (2, 4, 3));
@@ -593,6 +634,7 @@ mod tests {
             seed: 1,
             minutes: 1.0,
             version: "test".into(),
+            source: FrameSource::Vision,
         };
         let r = compare(&run, &truth, &labelled, &frames);
         let uses = |skill: &str| {

@@ -22,7 +22,7 @@ use super::vision::{Renderer, SimPacket};
 use crate::events::EventConfig;
 use crate::executor::ExecutorParams;
 use crate::labels::LabelConfig;
-use crate::world::{Division, Geometry, RobotKey, Team};
+use crate::world::{Division, Frame, Geometry, RobotKey, Team};
 use lineup::Lineup;
 use referee::{Call, RefereeFlow};
 use teams::{GameDecision, ROBOTS_PER_TEAM, RefereeView, Teams, kickoff_spot};
@@ -90,8 +90,14 @@ fn kickoff_teleport(kicking: Team, positive_half: Team, geometry: &Geometry) -> 
     }
 }
 
-/// Plays one game.
-pub fn run_game<V: Perception>(config: &GameConfig, spec: &GameSpec, perception: &mut V) -> Game {
+/// Plays one game; `on_true_frame` sees the true state after every frame (what
+/// `validate --true-frames` labels).
+pub fn run_game<V: Perception>(
+    config: &GameConfig,
+    spec: &GameSpec,
+    perception: &mut V,
+    on_true_frame: &mut dyn FnMut(&Frame),
+) -> Game {
     let geometry = Division::B.geometry();
     let mut sim = Simulator::new(config.sim.clone(), geometry, mix(spec.seed ^ 1));
     let first_kickoff = Team::Blue;
@@ -153,6 +159,7 @@ pub fn run_game<V: Perception>(config: &GameConfig, spec: &GameSpec, perception:
                 decisions: &decisions,
             },
         );
+        on_true_frame(&after);
         all_decisions.extend_from_slice(&decisions);
         let ball = after.ball.map_or_else(Vector2::zeros, |b| b.pos);
         match flow.observe(after.t_s, ball, sim.touches(), &geometry) {
@@ -203,7 +210,7 @@ mod tests {
             seed,
             lineup: Lineup::default(),
         };
-        run_game(&config, &spec, &mut perception)
+        run_game(&config, &spec, &mut perception, &mut |_| {})
     }
 
     #[test]
