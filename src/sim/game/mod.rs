@@ -124,7 +124,6 @@ pub fn run_game<V: Perception>(
     let mut packets = Vec::new();
     let mut commands = Vec::new();
     let mut decisions = Vec::new();
-    let mut on_bar = Vec::new();
     while !flow.over() {
         let truth = sim.truth_frame(flow.state());
         packets.clear();
@@ -143,19 +142,11 @@ pub fn run_game<V: Perception>(
         game_packets.append(&mut packets);
         sim.step_frame(&commands);
         let after = sim.truth_frame(flow.state());
-        on_bar.clear();
-        on_bar.extend(
-            sim.feedback()
-                .into_iter()
-                .filter(|f| f.dribbler_ball_contact == Some(true))
-                .map(|f| f.robot),
-        );
         recorder.push(
             &after,
             StepFacts {
                 touches: sim.touches(),
                 kicks: sim.kicks(),
-                on_bar: &on_bar,
                 decisions: &decisions,
             },
         );

@@ -4,11 +4,12 @@
 //! - **kicks**: every kick the kickers fired (kicks of one robot closer than the events'
 //!   `kick_refractory_s` are one, as the detector counts them), with the intent the robot had
 //!   (the SDA's target: a pass to whom or a shot; *Clear ball*: a clear);
-//! - **what became of each kick**, from the engine's contacts (not from frames): the first
-//!   robot other than the kicker (blind for `kicker_blind_s` while the ball leaves it) that
-//!   *controls* the ball — it had it on its dribbler bar and the ball stayed within its reach
-//!   (the events' keep margin) for their `reception_hold_s`, or the ball it touched rests
-//!   within its reach within `reception_window_s` — ends the path (a robot already touching
+//! - **what became of each kick**, from the engine's contacts (every physics step, so no
+//!   touch between two frames is missed) and the true positions: the first robot other than
+//!   the kicker (blind for `kicker_blind_s` while the ball leaves it) that *controls* the
+//!   ball — it gained it on its dribbler and kept it there (the events' gain and keep margins
+//!   on the true positions) for their `reception_hold_s`, or the ball it touched rests within
+//!   its reach within `reception_window_s` — ends the path (a robot already touching
 //!   the ball when it was fired counts only once it has let go), completed (a teammate) or
 //!   intercepted (an opponent; for shots saved by the goalkeeper or blocked); a ball out is
 //!   out (shots: missed), and any kick into the goal its team attacks (a deflected pass too) a
@@ -26,7 +27,7 @@ use nalgebra::Vector2;
 
 use super::referee::scorer;
 use super::teams::{Behaviour, GameDecision, Intent};
-use crate::events::contact::angle_between;
+use crate::events::contact::{angle_between, contacts};
 use crate::events::field::is_out;
 use crate::events::{Event, EventConfig, EventDetector, KickOutcome, Possession, PossessionStart};
 use crate::labels::predicates::threat_and_aligned;
@@ -142,11 +143,11 @@ struct Flight {
     /// the kick's start, not a deflection (the labeller sees no new touch there either). A
     /// robot that lets go and touches the ball again counts.
     pressing: Vec<RobotKey>,
-    /// The robot that had the ball on its dribbler bar, and since when, while the ball has
-    /// stayed within its reach: it controls the ball once that has lasted the events'
-    /// `reception_hold_s` (a ball that comes straight off the bar was touched, not received,
-    /// for both sides).
-    on_bar_since: Option<(RobotKey, f64)>,
+    /// The robot that gained the ball on its dribbler, and since when, while it has kept it
+    /// (the events' gain and keep margins, on the true positions): it controls the ball once
+    /// that has lasted the events' `reception_hold_s` (a ball that comes straight off the
+    /// dribbler was touched, not received, for both sides).
+    gained: Option<(RobotKey, f64)>,
 }
 
 /// Builds the [`GameTruth`] frame by frame.
@@ -169,8 +170,6 @@ pub struct StepFacts<'a> {
     pub touches: &'a [RobotKey],
     /// Kicks fired during them.
     pub kicks: &'a [SimKick],
-    /// Robots with the ball on their dribbler bar after them.
-    pub on_bar: &'a [RobotKey],
     /// The decisions of this frame's tick.
     pub decisions: &'a [GameDecision],
 }
@@ -205,7 +204,7 @@ impl TruthRecorder {
         for kick in facts.kicks {
             self.kick(truth, kick, facts.touches);
         }
-        self.follow(truth, facts.touches, facts.on_bar);
+        self.follow(truth, facts.touches);
         self.detector.push(truth, &mut self.scratch);
         self.collect();
     }
@@ -283,7 +282,7 @@ impl TruthRecorder {
             left: false,
             touched: Vec::new(),
             rest_since: None,
-            on_bar_since: None,
+            gained: None,
             pressing: touches
                 .iter()
                 .copied()
@@ -335,7 +334,7 @@ impl TruthRecorder {
     }
 
     /// Follows the open kick's ball on the true contacts.
-    fn follow(&mut self, truth: &Frame, touches: &[RobotKey], on_bar: &[RobotKey]) {
+    fn follow(&mut self, truth: &Frame, touches: &[RobotKey]) {
         let Some(mut flight) = self.flight.take() else {
             return;
         };
@@ -387,25 +386,29 @@ impl TruthRecorder {
             + truth.geometry.ball_radius_m
             + self.events.hold_keep_margin_m;
         let resting = ball.vel.norm() < self.events.ball_rest_speed_mps;
-        // Within reach: the labeller's keep margin, on the true positions. A robot on the bar
-        // holds the ball while it stays within reach (the engine's bar contact itself comes
-        // and goes while a ball settles); a touch controls a ball that rests within reach.
+        // Within reach: the labeller's keep margin, on the true positions; a touch controls a
+        // ball that rests within reach.
         let within = |r: RobotKey| {
             truth
                 .robot(r)
                 .is_some_and(|s| (s.pos - ball.pos).norm() <= reach)
         };
-        flight.on_bar_since = flight
-            .on_bar_since
-            .filter(|(held, _)| within(*held))
+        // On the dribbler as the events hold a ball: gained within their gain margin in front
+        // of the robot's circle, kept within their keep margin. (The engine's own bar contact
+        // is a different test: a ball 11 mm off a flat front is held by the events' circle
+        // and not touching the simulated bar; with it the truth missed receptions the
+        // labeller, reading the same definition off the true frames, rightly made.)
+        let held = contacts(&truth.robots, ball.pos, None, &truth.geometry, &self.events);
+        flight.gained = flight
+            .gained
+            .filter(|(r, _)| held.iter().any(|c| c.robot == *r && c.holds_to_keep))
             .or_else(|| {
-                on_bar
-                    .iter()
-                    .copied()
-                    .find(|r| counts(r))
-                    .map(|r| (r, truth.t_s))
+                held.iter()
+                    .filter(|c| c.holds_to_gain && counts(&c.robot))
+                    .min_by(|a, b| a.distance_m.total_cmp(&b.distance_m))
+                    .map(|c| (c.robot, truth.t_s))
             });
-        let kept = flight.on_bar_since.and_then(|(r, since)| {
+        let kept = flight.gained.and_then(|(r, since)| {
             (truth.t_s - since >= self.events.reception_hold_s - 1e-9).then_some(r)
         });
         let controller = kept.or_else(|| {

@@ -27,8 +27,8 @@ fn robot(key: RobotKey, x: f64) -> RobotState {
     }
 }
 
-/// A running frame at `t_s` with the ball at `x` moving at `v` along +x, blue 1 at 0,
-/// blue 2 at 2 m and yellow 1 at `y1_x`.
+/// A running frame at `t_s` with the ball at `x` moving at `v` along +x, blue 1 at 0 facing
+/// +x, blue 2 at 2 m facing it (−x) and yellow 1 at `y1_x` facing +x.
 fn frame(t_s: f64, x: f64, v: f64, y1_x: f64) -> Frame {
     Frame {
         log_time_ns: (t_s * 1e9) as i64,
@@ -40,7 +40,14 @@ fn frame(t_s: f64, x: f64, v: f64, y1_x: f64) -> Frame {
             apex_m: None,
             visible: true,
         }),
-        robots: vec![robot(Y1, y1_x), robot(B1, 0.0), robot(B2, 2.0)],
+        robots: vec![
+            robot(Y1, y1_x),
+            robot(B1, 0.0),
+            RobotState {
+                theta_rad: std::f64::consts::PI,
+                ..robot(B2, 2.0)
+            },
+        ],
         referee: RefereeState {
             running: true,
             positive_half: Some(Team::Yellow),
@@ -76,13 +83,11 @@ fn kick(t_s: f64) -> SimKick {
 fn facts<'a>(
     touches: &'a [RobotKey],
     kicks: &'a [SimKick],
-    on_bar: &'a [RobotKey],
     decisions: &'a [GameDecision],
 ) -> StepFacts<'a> {
     StepFacts {
         touches,
         kicks,
-        on_bar,
         decisions,
     }
 }
@@ -94,19 +99,19 @@ fn passed() -> TruthRecorder {
     let d = [pass_decision(1.0)];
     r.push(
         &frame(1.0, 0.1, 0.0, -3.0),
-        facts(&[B1], &[kick(1.0)], &[], &d),
+        facts(&[B1], &[kick(1.0)], &d),
     );
-    r.push(&frame(1.02, 0.17, 2.5, -3.0), facts(&[], &[], &[], &[]));
+    r.push(&frame(1.02, 0.17, 2.5, -3.0), facts(&[], &[], &[]));
     r
 }
 
 #[test]
 fn a_pass_the_teammate_takes_on_its_dribbler_is_completed() {
     let mut r = passed();
-    // At blue 2's front 0.8 s later, on its bar, and kept there for the events' 0.1 s.
-    r.push(&frame(1.8, 1.9, 1.0, -3.0), facts(&[B2], &[], &[B2], &[]));
+    // At blue 2's front 0.8 s later, on its dribbler, and kept there for the events' 0.1 s.
+    r.push(&frame(1.8, 1.9, 1.0, -3.0), facts(&[B2], &[], &[]));
     for t in [1.85, 1.9] {
-        r.push(&frame(t, 1.9, 0.0, -3.0), facts(&[B2], &[], &[B2], &[]));
+        r.push(&frame(t, 1.9, 0.0, -3.0), facts(&[B2], &[], &[]));
     }
     let truth = r.finish();
     assert_eq!(truth.blocked_kicks, 0);
@@ -130,11 +135,11 @@ fn a_pass_that_comes_straight_off_the_teammates_bar_is_deflected() {
     // 1 m/s, out of its reach, to rest 0.5 m in front of it: blue 2 touched it and never
     // controlled it, as the labeller reads it (events' `reception_hold_s`).
     let mut r = passed();
-    r.push(&frame(1.8, 1.9, 1.0, -3.0), facts(&[B2], &[], &[B2], &[]));
-    r.push(&frame(1.85, 1.85, -1.0, -3.0), facts(&[], &[], &[], &[]));
+    r.push(&frame(1.8, 1.9, 1.0, -3.0), facts(&[B2], &[], &[]));
+    r.push(&frame(1.85, 1.85, -1.0, -3.0), facts(&[], &[], &[]));
     let mut t = 1.9;
     while t < 4.0 {
-        r.push(&frame(t, 1.5, 0.0, -3.0), facts(&[], &[], &[], &[]));
+        r.push(&frame(t, 1.5, 0.0, -3.0), facts(&[], &[], &[]));
         t += 0.05;
     }
     let truth = r.finish();
@@ -152,11 +157,11 @@ fn a_firing_into_a_ball_pressed_against_an_opponent_is_no_kick() {
     // Yellow 1 stands 0.2 m ahead, its hull on the ball.
     r.push(
         &frame(1.0, 0.1, 0.0, 0.2),
-        facts(&[B1, Y1], &[kick(1.0)], &[], &d),
+        facts(&[B1, Y1], &[kick(1.0)], &d),
     );
-    r.push(&frame(1.02, 0.1, 0.0, 0.2), facts(&[Y1], &[], &[], &[]));
+    r.push(&frame(1.02, 0.1, 0.0, 0.2), facts(&[Y1], &[], &[]));
     // Still there when the events' 0.1 s confirmation window is over.
-    r.push(&frame(1.12, 0.1, 0.0, 0.2), facts(&[Y1], &[], &[], &[]));
+    r.push(&frame(1.12, 0.1, 0.0, 0.2), facts(&[Y1], &[], &[]));
     assert_eq!(r.truth.blocked_kicks, 1, "dropped when the window closed");
     let truth = r.finish();
     assert!(truth.kicks.is_empty());
@@ -171,13 +176,13 @@ fn a_firing_that_squeezes_the_ball_out_sideways_is_no_kick() {
     let d = [pass_decision(1.0)];
     r.push(
         &frame(1.0, 0.1, 0.0, -3.0),
-        facts(&[B1], &[kick(1.0)], &[], &d),
+        facts(&[B1], &[kick(1.0)], &d),
     );
     // The ball comes out at right angles to blue 1's heading (+x), 0.2 m from it.
     let mut f = frame(1.02, 0.1, 0.0, -3.0);
     let ball = f.ball.as_mut().unwrap();
     (ball.pos.y, ball.vel.y) = (0.17, 1.5);
-    r.push(&f, facts(&[], &[], &[], &[]));
+    r.push(&f, facts(&[], &[], &[]));
     let truth = r.finish();
     assert!(truth.kicks.is_empty(), "{:?}", truth.kicks);
     assert_eq!(truth.blocked_kicks, 1);
@@ -194,17 +199,17 @@ fn a_firing_while_an_opponent_presses_beside_the_ball_is_a_kick() {
     };
     r.push(
         &beside(frame(1.0, 0.1, 0.0, 0.0)),
-        facts(&[B1, Y1], &[kick(1.0)], &[], &d),
+        facts(&[B1, Y1], &[kick(1.0)], &d),
     );
     // The ball leaves along +x all the same: 0.17 m from blue 1 after one frame.
     r.push(
         &beside(frame(1.02, 0.17, 2.5, 0.0)),
-        facts(&[], &[], &[], &[]),
+        facts(&[], &[], &[]),
     );
     for (t, v) in [(1.8, 1.0), (1.85, 0.0), (1.9, 0.0)] {
         r.push(
             &beside(frame(t, 1.9, v, 0.0)),
-            facts(&[B2], &[], &[B2], &[]),
+            facts(&[B2], &[], &[]),
         );
     }
     let truth = r.finish();
@@ -226,9 +231,9 @@ fn a_pass_an_opponent_touches_and_that_then_leaves_the_field_is_deflected() {
     let mut r = passed();
     // Yellow 1 grazes it without control, then the ball is out over the +x goal line
     // beside the goal (1.5 m off centre, beyond the 0.5 m half mouth).
-    r.push(&frame(1.5, 1.2, 2.0, -3.0), facts(&[Y1], &[], &[], &[]));
+    r.push(&frame(1.5, 1.2, 2.0, -3.0), facts(&[Y1], &[], &[]));
     let out = out_beside_the_goal();
-    r.push(&out, facts(&[], &[], &[], &[]));
+    r.push(&out, facts(&[], &[], &[]));
     let k = &r.finish().kicks[0];
     assert_eq!(k.outcome, Some(KickOutcome::Deflected));
     assert_eq!(k.receiver, Some(Y1));
@@ -239,8 +244,8 @@ fn a_pass_an_opponent_deflects_into_the_goal_is_a_goal() {
     // As above, but the ball goes in between the posts of the goal blue attacks (+x): a
     // goal, as the events count any kick that ends in the attacked goal.
     let mut r = passed();
-    r.push(&frame(1.5, 1.2, 2.0, -3.0), facts(&[Y1], &[], &[], &[]));
-    r.push(&frame(3.0, 4.53, 1.0, -3.0), facts(&[], &[], &[], &[]));
+    r.push(&frame(1.5, 1.2, 2.0, -3.0), facts(&[Y1], &[], &[]));
+    r.push(&frame(3.0, 4.53, 1.0, -3.0), facts(&[], &[], &[]));
     let k = &r.finish().kicks[0];
     assert_eq!((k.outcome, k.receiver), (Some(KickOutcome::Goal), Some(Y1)));
 }
@@ -253,11 +258,11 @@ fn a_presser_the_ball_leaves_along_is_no_deflection_until_it_lets_go() {
     // ball leaves along its hull; then the ball is out beside the +x goal.
     r.push(
         &frame(1.0, 0.1, 0.0, -3.0),
-        facts(&[B1, Y1], &[kick(1.0)], &[], &d),
+        facts(&[B1, Y1], &[kick(1.0)], &d),
     );
-    r.push(&frame(1.02, 0.17, 2.5, -3.0), facts(&[Y1], &[], &[], &[]));
+    r.push(&frame(1.02, 0.17, 2.5, -3.0), facts(&[Y1], &[], &[]));
     let out = out_beside_the_goal();
-    r.push(&out, facts(&[], &[], &[], &[]));
+    r.push(&out, facts(&[], &[], &[]));
     let k = &r.finish().kicks[0];
     assert_eq!((k.outcome, k.receiver), (Some(KickOutcome::Out), None));
 
@@ -265,12 +270,12 @@ fn a_presser_the_ball_leaves_along_is_no_deflection_until_it_lets_go() {
     let mut r = TruthRecorder::new(EventConfig::default(), LabelConfig::default());
     r.push(
         &frame(1.0, 0.1, 0.0, -3.0),
-        facts(&[B1, Y1], &[kick(1.0)], &[], &d),
+        facts(&[B1, Y1], &[kick(1.0)], &d),
     );
-    r.push(&frame(1.02, 0.17, 2.5, -3.0), facts(&[Y1], &[], &[], &[]));
-    r.push(&frame(1.04, 0.22, 2.5, -3.0), facts(&[], &[], &[], &[]));
-    r.push(&frame(1.5, 1.2, 2.0, -3.0), facts(&[Y1], &[], &[], &[]));
-    r.push(&out, facts(&[], &[], &[], &[]));
+    r.push(&frame(1.02, 0.17, 2.5, -3.0), facts(&[Y1], &[], &[]));
+    r.push(&frame(1.04, 0.22, 2.5, -3.0), facts(&[], &[], &[]));
+    r.push(&frame(1.5, 1.2, 2.0, -3.0), facts(&[Y1], &[], &[]));
+    r.push(&out, facts(&[], &[], &[]));
     let k = &r.finish().kicks[0];
     assert_eq!(
         (k.outcome, k.receiver),
