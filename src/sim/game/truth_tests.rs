@@ -97,10 +97,7 @@ fn facts<'a>(
 fn passed() -> TruthRecorder {
     let mut r = TruthRecorder::new(EventConfig::default(), LabelConfig::default());
     let d = [pass_decision(1.0)];
-    r.push(
-        &frame(1.0, 0.1, 0.0, -3.0),
-        facts(&[B1], &[kick(1.0)], &d),
-    );
+    r.push(&frame(1.0, 0.1, 0.0, -3.0), facts(&[B1], &[kick(1.0)], &d));
     r.push(&frame(1.02, 0.17, 2.5, -3.0), facts(&[], &[], &[]));
     r
 }
@@ -174,10 +171,7 @@ fn a_firing_into_a_ball_pressed_against_an_opponent_is_no_kick() {
 fn a_firing_that_squeezes_the_ball_out_sideways_is_no_kick() {
     let mut r = TruthRecorder::new(EventConfig::default(), LabelConfig::default());
     let d = [pass_decision(1.0)];
-    r.push(
-        &frame(1.0, 0.1, 0.0, -3.0),
-        facts(&[B1], &[kick(1.0)], &d),
-    );
+    r.push(&frame(1.0, 0.1, 0.0, -3.0), facts(&[B1], &[kick(1.0)], &d));
     // The ball comes out at right angles to blue 1's heading (+x), 0.2 m from it.
     let mut f = frame(1.02, 0.1, 0.0, -3.0);
     let ball = f.ball.as_mut().unwrap();
@@ -202,15 +196,9 @@ fn a_firing_while_an_opponent_presses_beside_the_ball_is_a_kick() {
         facts(&[B1, Y1], &[kick(1.0)], &d),
     );
     // The ball leaves along +x all the same: 0.17 m from blue 1 after one frame.
-    r.push(
-        &beside(frame(1.02, 0.17, 2.5, 0.0)),
-        facts(&[], &[], &[]),
-    );
+    r.push(&beside(frame(1.02, 0.17, 2.5, 0.0)), facts(&[], &[], &[]));
     for (t, v) in [(1.8, 1.0), (1.85, 0.0), (1.9, 0.0)] {
-        r.push(
-            &beside(frame(t, 1.9, v, 0.0)),
-            facts(&[B2], &[], &[]),
-        );
+        r.push(&beside(frame(t, 1.9, v, 0.0)), facts(&[B2], &[], &[]));
     }
     let truth = r.finish();
     assert_eq!(truth.blocked_kicks, 0);
