@@ -127,10 +127,11 @@ fn a_recorded_episode_reads_back_as_a_log() {
     assert_eq!(episodes.lines().count(), 2);
 }
 
-/// Episodes per cell and approach in the findings tests: the issue asks for the paper's
-/// orderings at 100; CI runs fewer to keep `cargo test` within minutes, so these tests check
-/// the orderings on a smaller paired sample (every approach meets the same starts and noise).
-const FINDINGS_EPISODES: &str = "20";
+/// Episodes per cell and approach in the findings tests: the paper's 100, at which the issue
+/// asks for its orderings (paired: every approach meets the same starts and noise). At 20 a
+/// finding that holds at 100 can tie (EXP1 Clear ball: A-D 9, D-R 9, D-M 12 of 20; 42, 51, 62
+/// of 100). EXP1's three approaches at 100 take about 20 s on 2 cores in the dev build.
+const FINDINGS_EPISODES: &str = "100";
 
 /// Successes per (opponent, d_T mm, approach) of one experiment.
 fn findings(experiment: &str) -> Vec<(String, u64, String, u64)> {
@@ -180,7 +181,6 @@ fn successes(
 }
 
 #[test]
-#[ignore = "the finding does not show yet (docs/simulator.md, Results): at 20 paired episodes, seed 1, Drive to ball A-D/D-R/D-M 0/0/3 at 260 mm, 0/0/4 at 360, 0/0/6 at 460, 0/0/5 at 860; Clear ball 260 mm 10/9/11 (A-D 40 against D-M 38 at 100 episodes)"]
 fn exp1_dribble_move_beats_the_others_against_drive_to_ball_and_align_loses_against_clear_ball() {
     // Table 2's qualitative findings (§4.2): against Drive to ball D-M succeeds most at every
     // d_T; against Clear ball A-D succeeds least.
@@ -208,7 +208,7 @@ fn exp1_dribble_move_beats_the_others_against_drive_to_ball_and_align_loses_agai
 }
 
 #[test]
-#[ignore = "the finding does not show yet (docs/simulator.md, Results): at 20 paired episodes, seed 1, A-D/D-R/D-M Drive to ball 590 mm 0/16/1, Clear ball 590 mm 3/10/9, 690 mm 6/14/10 (Clear ball D-M 61 against D-R 49 at 590 mm and 58 against 47 at 690 mm, at 100 episodes)"]
+#[ignore = "two of its five orderings do not show (docs/simulator.md, Results): at 100 paired episodes, seed 1, A-D/D-R/D-M Drive to ball 590 mm 0/81/15 (D-M is not best: its turn in place at the dribbling limits takes 1.4 s, T is on its back in 0.4 s), Clear ball 590 mm 15/63/47 (holds), 690 mm 22/37/53 (D-R is not best); A-D is worst in all three"]
 fn exp2_align_is_worst_dribble_move_best_against_drive_and_dribble_rotate_best_against_clear() {
     // Table 3's qualitative findings (§4.2): A-D succeeds least in every cell; D-M most
     // against Drive to ball; D-R most against Clear ball.

@@ -50,13 +50,23 @@ pub fn drive_to_ball(frame: &Frame, robot: RobotKey, params: &ExecutorParams) ->
 }
 
 /// *Clear ball*: circle to the side of the ball (without touching it) and kick it as hard as
-/// allowed toward the touch line nearest to it, out of bounds.
+/// allowed toward the touch line nearest to it, out of bounds. A ball within a robot radius
+/// of the field's long axis is about as near to both: it is kicked away from the side the
+/// robot is on, so the robot need not go round it. (Decided by the ball's side alone, the
+/// aim flipped with the vision noise of a ball resting on the axis, as in EXP1's start: the
+/// robot's waypoint jumped between the two sides each frame, and it crept straight at the
+/// ball at 0.2 m/s instead of going round.)
 pub fn clear_ball(frame: &Frame, robot: RobotKey, params: &ExecutorParams) -> RobotCommand {
     let (Some(me), Some(ball)) = (frame.robot(robot), frame.ball) else {
         return RobotCommand::stop(robot);
     };
+    let side = if ball.pos.y.abs() > frame.geometry.max_robot_radius_m {
+        ball.pos.y
+    } else {
+        ball.pos.y - me.pos.y
+    };
     let aim = Aim {
-        direction: Vector2::new(0.0, if ball.pos.y >= 0.0 { 1.0 } else { -1.0 }),
+        direction: Vector2::new(0.0, if side >= 0.0 { 1.0 } else { -1.0 }),
         speed_mps: params.kick.max_speed_mps,
     };
     let (motion, kick_speed_mps) = around_ball(me, ball.pos, aim, params, params.control.period_s);
@@ -248,6 +258,26 @@ mod tests {
             clear_ball(&mirrored, ME, &params).kick_speed_mps,
             params.kick.max_speed_mps
         );
+    }
+
+    #[test]
+    fn clear_ball_on_the_long_axis_keeps_its_side_whatever_the_noise() {
+        // The ball resting on y = 0 seen a millimetre either side, the robot in front of it
+        // (+x) and 20 mm to its −y side: both frames send it the same way round, to the −y
+        // side, to kick toward +y.
+        let params = ExecutorParams::default();
+        let heading = |ball_y: f64| {
+            let f = frame(
+                v(0.0, ball_y),
+                vec![robot(ME, 0.26, -0.02, std::f64::consts::PI)],
+            );
+            let vel = field_velocity(std::f64::consts::PI, &clear_ball(&f, ME, &params).motion);
+            vel.linear
+        };
+        for ball_y in [0.001, -0.001] {
+            let vel = heading(ball_y);
+            assert!(vel.y < 0.0 && vel.x < 0.0, "ball at y = {ball_y}: {vel:?}");
+        }
     }
 
     #[test]
