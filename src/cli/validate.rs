@@ -171,6 +171,7 @@ impl TrueFrameLabelling {
     }
 }
 
+/// Keeps the detector's kicks (what `validate` matches against the true ones).
 fn keep_kick(event: &Event, kicks: &mut Vec<Kick>) {
     if let Event::Kick(kick) = event {
         kicks.push(kick.clone());
@@ -210,11 +211,7 @@ fn relabel(
             frames.set_offset(offset);
             frames.push(frame);
         },
-        &mut |event| {
-            if let Event::Kick(kick) = event {
-                kicks.push(kick.clone());
-            }
-        },
+        &mut |event| keep_kick(event, &mut kicks),
     )?;
     Ok(Labelled {
         kicks,
