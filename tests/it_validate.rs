@@ -39,13 +39,11 @@ fn finished_report(out: &std::process::Output) -> serde_json::Value {
     report
 }
 
-#[test]
-fn a_short_validate_reports_every_field_and_its_recording_opens_everywhere() {
-    let dir = tempfile::tempdir().unwrap();
-    let log = dir.path().join("game.log");
-    let log_arg = log.to_str().unwrap();
-    // Half a simulated minute: the kick-off stoppage, play, half-time and a second kick-off.
-    let out = run(&[
+/// `validate` of half a simulated minute (the kick-off stoppage, play, half-time and a second
+/// kick-off), seed 3, as JSON, with `extra` arguments: the process's output and the finished
+/// report.
+fn half_minute_report(extra: &[&str]) -> (std::process::Output, serde_json::Value) {
+    let mut args = vec![
         "--quiet",
         "validate",
         "--minutes",
@@ -54,10 +52,19 @@ fn a_short_validate_reports_every_field_and_its_recording_opens_everywhere() {
         "3",
         "--format",
         "json",
-        "--record",
-        log_arg,
-    ]);
+    ];
+    args.extend_from_slice(extra);
+    let out = run(&args);
     let report = finished_report(&out);
+    (out, report)
+}
+
+#[test]
+fn a_short_validate_reports_every_field_and_its_recording_opens_everywhere() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("game.log");
+    let log_arg = log.to_str().unwrap();
+    let (out, report) = half_minute_report(&["--record", log_arg]);
     assert_eq!(report["seed"], 3);
     assert_eq!(report["minutes"], 0.5);
     assert_eq!(report["source"], "vision");
@@ -190,21 +197,7 @@ fn on_the_true_frames_the_labeller_finds_exactly_the_truths_possessions() {
     // The truth's possessions are the events' detector on the true frames; `--true-frames`
     // hands the labeller those same frames, so every possession matches, in the game and in
     // ρ's episodes, and the per-frame targets (perception only) are not checked.
-    let out = run(&[
-        "--quiet",
-        "validate",
-        "--minutes",
-        "0.5",
-        "--seed",
-        "3",
-        "--true-frames",
-        "--experiments",
-        "--episodes",
-        "1",
-        "--format",
-        "json",
-    ]);
-    let report = finished_report(&out);
+    let (_, report) = half_minute_report(&["--true-frames", "--experiments", "--episodes", "1"]);
     assert_eq!(report["source"], "true-frames");
     assert_eq!(report["frames_compared"], 0);
     assert!(report["p_frame_agreement"].is_null());
