@@ -127,6 +127,22 @@ fn a_pass_the_teammate_takes_on_its_dribbler_is_completed() {
 }
 
 #[test]
+fn a_pass_held_against_the_receivers_back_is_not_on_its_dribbler() {
+    // As above, but blue 2 faces away (+x): the ball stays 0.1 m behind its centre, rolling
+    // at 0.5 m/s with it, for 0.15 s and no contact. By the events' margins the ball is on no
+    // dribbler, so nobody controls it, and the kick is still open when the game ends.
+    let mut r = passed();
+    for t in [1.8, 1.85, 1.9, 1.95] {
+        let mut f = frame(t, 1.9, 0.5, -3.0);
+        f.robots[2].theta_rad = 0.0;
+        r.push(&f, facts(&[], &[], &[]));
+    }
+    let truth = r.finish();
+    let k = &truth.kicks[0];
+    assert_eq!((k.outcome, k.receiver), (Some(KickOutcome::Stopped), None));
+}
+
+#[test]
 fn a_pass_that_comes_straight_off_the_teammates_bar_is_deflected() {
     // As above, but the ball is on blue 2's bar for one frame only and comes back off it at
     // 1 m/s, out of its reach, to rest 0.5 m in front of it: blue 2 touched it and never
