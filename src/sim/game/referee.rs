@@ -1,8 +1,9 @@
 //! The game's referee: the flow of SSL referee commands a game controller would send for a
 //! simulated match, decided from the true state. Kickoff at the start of each half (the
 //! conceding team's after a goal), ball out of the field → a direct free kick for the team
-//! that did not touch it last, with the ball placed inside the field as the rules place it,
-//! no progress → a forced start, and one half-time switch of sides. Pure: it reads the ball's
+//! that did not touch it last, with the ball placed inside the field as the rules place it
+//! once it has lain where it went for [`PLACEMENT_DELAY_S`] (after a goal too), no progress →
+//! a forced start, and one half-time switch of sides. Pure: it reads the ball's
 //! true position and the robots that touched it, and answers with the referee state and what
 //! the simulator must do (place the ball, switch sides).
 //!
@@ -26,6 +27,14 @@ pub const PREPARE_S: f64 = 1.0;
 /// How long (s) the half-time break lasts in simulated time. 5: nothing happens in it (the
 /// rules' 5 minutes add only still frames); long enough that readers see a stoppage.
 pub const HALF_TIME_S: f64 = 5.0;
+/// How long (s) a ball that left the field (or went in) lies where it went before it is
+/// placed for the restart. 1: a ball is never placed the instant it crosses a line (a robot
+/// or a person has to reach it and carry it back, which takes seconds in a real game), and
+/// in that second the ball's path after the line stays in view, so the kick that sent it out
+/// can be seen whole: the events confirm a kick within 0.1 s of its start, and a 6 m/s clear
+/// 0.2 m from the touch line is over it after 0.03 s. Placed at once, such a clear left three
+/// frames before the ball jumped back into the field, and the labeller missed it.
+pub const PLACEMENT_DELAY_S: f64 = 1.0;
 /// Distance (m) of a placed ball from the field lines. 0.2: the SSL rules ("Ball leaves the
 /// field": the free kick is taken 0.2 m inside the field lines; over the goal line, from the
 /// nearer corner, 0.2 m from the goal line and the touch line).
@@ -61,8 +70,13 @@ pub enum Call {
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Phase {
-    /// STOP until `until_s`, then `restart`.
-    Stop { until_s: f64, restart: Restart },
+    /// STOP until `until_s`, then `restart`; the ball is placed at `place` once the time given
+    /// with it has come.
+    Stop {
+        until_s: f64,
+        restart: Restart,
+        place: Option<(Vector2<f64>, f64)>,
+    },
     /// PREPARE_KICKOFF until `until_s`, then NORMAL_START.
     Prepare { until_s: f64 },
     /// The ball is in play.
@@ -146,6 +160,7 @@ impl RefereeFlow {
             phase: Phase::Stop {
                 until_s: STOP_S,
                 restart: Restart::Kickoff(first_kickoff),
+                place: None,
             },
             half_s,
             second_half: false,
@@ -191,10 +206,20 @@ impl RefereeFlow {
             crate::world::referee_state::is_running(self.state.stage, command as i32);
     }
 
-    fn stop(&mut self, t_s: f64, restart: Restart) {
+    /// STOP for `restart`; a ball to be placed at `place` lies still for
+    /// [`PLACEMENT_DELAY_S`] first, and the robots get [`STOP_S`] after the placement.
+    fn stop(&mut self, t_s: f64, restart: Restart, place: Option<Vector2<f64>>) {
+        let (until_s, place) = match place {
+            Some(at) => (
+                t_s + PLACEMENT_DELAY_S + STOP_S,
+                Some((at, t_s + PLACEMENT_DELAY_S)),
+            ),
+            None => (t_s + STOP_S, None),
+        };
         self.phase = Phase::Stop {
-            until_s: t_s + STOP_S,
+            until_s,
             restart,
+            place,
         };
         self.restart = None;
         self.still_at = None;
@@ -220,11 +245,25 @@ impl RefereeFlow {
                 if t_s >= until_s {
                     self.second_half = true;
                     self.state.stage = Stage::NormalSecondHalfPre as i32;
-                    self.stop(t_s, Restart::Kickoff(self.first_kickoff.opponent()));
+                    self.stop(t_s, Restart::Kickoff(self.first_kickoff.opponent()), None);
                 }
                 None
             }
-            Phase::Stop { until_s, restart } => {
+            Phase::Stop {
+                until_s,
+                restart,
+                place,
+            } => {
+                if let Some((at, when)) = place
+                    && t_s >= when
+                {
+                    self.phase = Phase::Stop {
+                        until_s,
+                        restart,
+                        place: None,
+                    };
+                    return Some(Call::PlaceBall(at));
+                }
                 if t_s < until_s {
                     return None;
                 }
@@ -281,8 +320,12 @@ impl RefereeFlow {
                 Team::Yellow => self.state.yellow_score += 1,
                 Team::Blue => self.state.blue_score += 1,
             }
-            self.stop(t_s, Restart::Kickoff(team.opponent()));
-            return Some(Call::PlaceBall(Vector2::zeros()));
+            self.stop(
+                t_s,
+                Restart::Kickoff(team.opponent()),
+                Some(Vector2::zeros()),
+            );
+            return None;
         }
         if is_out(ball, geometry) {
             // Nobody touched it since the restart: the free kick goes to the team defending
@@ -297,13 +340,17 @@ impl RefereeFlow {
                 },
                 Team::opponent,
             );
-            self.stop(t_s, Restart::FreeKick(team));
-            return Some(Call::PlaceBall(placement_point(ball, geometry)));
+            self.stop(
+                t_s,
+                Restart::FreeKick(team),
+                Some(placement_point(ball, geometry)),
+            );
+            return None;
         }
         match self.still_at {
             Some((at, since)) if (ball - at).norm() <= NO_PROGRESS_M => {
                 if t_s - since >= NO_PROGRESS_S {
-                    self.stop(t_s, Restart::Force);
+                    self.stop(t_s, Restart::Force, None);
                 }
             }
             _ => self.still_at = Some((ball, t_s)),
@@ -361,12 +408,20 @@ mod tests {
         // Yellow 1 touches the ball; it leaves over the +y touch line at x = 1.0.
         f.observe(t + 0.1, Vector2::new(1.0, 2.9), &[YELLOW_1], &g);
         let out = Vector2::new(1.0, 3.0 + 0.0215 + 0.001);
-        let call = f.observe(t + 0.2, out, &[], &g);
-        assert_eq!(call, Some(Call::PlaceBall(Vector2::new(1.0, 2.8))));
+        // STOP at once; the ball lies where it went for the placement delay, then is placed.
+        assert_eq!(f.observe(t + 0.2, out, &[], &g), None);
         assert_eq!(command(&f), Command::Stop);
         assert!(!f.state().running);
         assert_eq!(f.restart(), Some(Restart::FreeKick(Team::Blue)));
-        f.observe(t + 0.2 + STOP_S, Vector2::new(1.0, 2.8), &[], &g);
+        let further = Vector2::new(1.1, 3.2);
+        assert_eq!(f.observe(t + 0.2 + 0.5, further, &[], &g), None);
+        let placed = f.observe(t + 0.2 + PLACEMENT_DELAY_S, further, &[], &g);
+        assert_eq!(placed, Some(Call::PlaceBall(Vector2::new(1.0, 2.8))));
+        // The robots then get the whole STOP time to take their spots.
+        let restart_s = t + 0.2 + PLACEMENT_DELAY_S + STOP_S;
+        f.observe(restart_s - 0.1, Vector2::new(1.0, 2.8), &[], &g);
+        assert_eq!(command(&f), Command::Stop);
+        f.observe(restart_s, Vector2::new(1.0, 2.8), &[], &g);
         assert_eq!(command(&f), Command::DirectFreeBlue);
         assert!(f.state().running);
     }
@@ -406,12 +461,21 @@ mod tests {
         let mut f = flow();
         let t = kick_off(&mut f, &g);
         // Blue defends +x, so a ball in the +x goal is yellow's goal.
-        let call = f.observe(t + 1.0, Vector2::new(4.56, 0.1), &[], &g);
-        assert_eq!(call, Some(Call::PlaceBall(Vector2::zeros())));
+        let in_goal = Vector2::new(4.56, 0.1);
+        assert_eq!(f.observe(t + 1.0, in_goal, &[], &g), None);
         assert_eq!(f.state().yellow_score, 1);
         assert_eq!(f.state().blue_score, 0);
         assert_eq!(f.restart(), Some(Restart::Kickoff(Team::Blue)));
-        f.observe(t + 1.0 + STOP_S, Vector2::zeros(), &[], &g);
+        // The ball stays in the goal for the placement delay, then goes to the centre.
+        let placed = f.observe(t + 1.0 + PLACEMENT_DELAY_S, in_goal, &[], &g);
+        assert_eq!(placed, Some(Call::PlaceBall(Vector2::zeros())));
+        assert_eq!(f.state().yellow_score, 1);
+        f.observe(
+            t + 1.0 + PLACEMENT_DELAY_S + STOP_S,
+            Vector2::zeros(),
+            &[],
+            &g,
+        );
         assert_eq!(command(&f), Command::PrepareKickoffBlue);
     }
 
