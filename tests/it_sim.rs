@@ -129,8 +129,9 @@ fn a_recorded_episode_reads_back_as_a_log() {
 
 /// Episodes per cell and approach in the findings tests: the paper's 100, at which the issue
 /// asks for its orderings (paired: every approach meets the same starts and noise). At 20 a
-/// finding that holds at 100 can tie (EXP1 Clear ball: A-D 9, D-R 9, D-M 12 of 20; 42, 51, 62
-/// of 100). EXP1's three approaches at 100 take about 20 s on 2 cores in the dev build.
+/// finding that holds at 100 can turn over (EXP1 Clear ball: A-D 11, D-R 10, D-M 15 of 20;
+/// 52, 59, 68 of 100). EXP1's three approaches at 100 take about 20 s on 2 cores in the dev
+/// build.
 const FINDINGS_EPISODES: &str = "100";
 
 /// Successes per (opponent, d_T mm, approach) of one experiment.
@@ -208,7 +209,7 @@ fn exp1_dribble_move_beats_the_others_against_drive_to_ball_and_align_loses_agai
 }
 
 #[test]
-#[ignore = "two of its five orderings do not show (docs/simulator.md, Results): at 100 paired episodes, seed 1, A-D/D-R/D-M Drive to ball 590 mm 0/81/15 (D-M is not best: its turn in place at the dribbling limits takes 1.4 s, T is on its back in 0.4 s), Clear ball 590 mm 15/63/47 (holds), 690 mm 22/37/53 (D-R is not best); A-D is worst in all three"]
+#[ignore = "two of its five orderings do not show (docs/simulator.md, Results): at 100 paired episodes, seed 1, A-D/D-R/D-M Drive to ball 590 mm 0/83/16 (D-M is not best: its turn in place at the dribbling limits takes 1.4 s, T is on its back in 0.4 s), Clear ball 590 mm 29/78/56 (holds), 690 mm 29/51/63 (D-R is not best); A-D is worst in all three"]
 fn exp2_align_is_worst_dribble_move_best_against_drive_and_dribble_rotate_best_against_clear() {
     // Table 3's qualitative findings (§4.2): A-D succeeds least in every cell; D-M most
     // against Drive to ball; D-R most against Clear ball.

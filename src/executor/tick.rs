@@ -444,7 +444,19 @@ mod tests {
             if cmd.kick_speed_mps > 0.0 {
                 assert_eq!(skill_of(&status), Skill::Kick, "the SDA hands over to K");
                 let me = f.robot(ME).unwrap();
-                assert!(me.pos.x < 0.0 && me.theta_rad.abs() < 0.1, "{me:?}");
+                let ball = f.ball.unwrap().pos;
+                assert!(me.pos.x < 0.0, "behind the ball: {me:?}");
+                // The ball leaves toward p_t (+x) within what the aim tolerance allows: the
+                // kicker along the heading plus the ball's velocity on the turning robot.
+                let heading = Vector2::new(me.theta_rad.cos(), me.theta_rad.sin());
+                let out = heading * cmd.kick_speed_mps
+                    + crate::executor::skills::kick::ball_point_velocity(me, ball);
+                let p = ex.params();
+                let bound = (cmd.kick_speed_mps * p.kick.aim_tolerance_rad
+                    / p.labels.pass_speed_mps)
+                    .asin();
+                let error = out.angle(&(Vector2::new(3.0, 0.0) - ball));
+                assert!(error <= bound + 1e-9, "{error} > {bound}: {me:?}");
                 return;
             }
             apply(&mut f, &cmd, dt);

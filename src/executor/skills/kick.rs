@@ -1,7 +1,10 @@
-//! K: kick the ball to p_t at once. The kicker adds its speed along the heading to the robot's
-//! own velocity (TIGERs `TouchKickSkill`), so the robot aims at `v_wanted − v_robot` and asks
-//! the kicker for that vector's length; it drives through the ball along that heading and arms
-//! the kicker once the heading is within the aim tolerance.
+//! K: kick the ball to p_t at once. The kicker adds its speed along the heading to the velocity
+//! the ball already has on the robot (TIGERs `TouchKickSkill` compensates the robot's own
+//! velocity), so the robot aims at `v_wanted − v_ball` and asks the kicker for that vector's
+//! length; it drives through the ball along that heading and arms the kicker once the heading
+//! is within the aim tolerance. The ball's velocity on the robot is the robot's velocity plus
+//! its turn: ω × r at the ball (the simulator's kicker and a real one alike launch the ball
+//! from the moving front).
 
 use nalgebra::Vector2;
 
@@ -20,10 +23,19 @@ pub struct Aim {
     pub speed_mps: f64,
 }
 
+/// The velocity (m/s) of the point of `me` where the ball at `ball` sits: the robot's velocity
+/// plus ω × r. A robot turning at 2.6 rad/s with the ball 0.1 m ahead moves it 0.26 m/s
+/// sideways, 0.07 rad of a 3.6 m/s pass.
+pub fn ball_point_velocity(me: &RobotState, ball: Vector2<f64>) -> Vector2<f64> {
+    let r = ball - me.pos;
+    me.vel + me.omega_radps * Vector2::new(-r.y, r.x)
+}
+
 /// The heading (rad) to kick along and the kicker speed (m/s, at most `max_mps`) that send
-/// the ball along `aim` from a robot moving at `robot_vel`.
-pub fn compensated(aim: Aim, robot_vel: Vector2<f64>, max_mps: f64) -> (f64, f64) {
-    let wanted = aim.direction * aim.speed_mps - robot_vel;
+/// the ball along `aim` when it already moves at `ball_vel` on the robot
+/// ([`ball_point_velocity`]).
+pub fn compensated(aim: Aim, ball_vel: Vector2<f64>, max_mps: f64) -> (f64, f64) {
+    let wanted = aim.direction * aim.speed_mps - ball_vel;
     if wanted.norm() < 1e-9 {
         return (angle_of(aim.direction), 0.0);
     }
@@ -42,7 +54,7 @@ pub fn strike(
 ) -> (Motion, f64) {
     let spec = &params.robot;
     let kick = &params.kick;
-    let (heading, kick_speed) = compensated(aim, me.vel, kick.max_speed_mps);
+    let (heading, kick_speed) = compensated(aim, ball_point_velocity(me, ball), kick.max_speed_mps);
     let h = unit(heading);
     let offset = me.pos - ball;
     let lateral = h.perp(&offset);
@@ -166,6 +178,27 @@ mod tests {
         assert!((out - Vector2::new(4.0, 0.0)).norm() < 1e-12);
         // Never beyond the kicker's limit.
         assert_eq!(compensated(aim, Vector2::new(-5.0, 0.0), 6.2).1, 6.2);
+    }
+
+    #[test]
+    fn the_ball_on_a_turning_robot_moves_with_the_turn() {
+        // Facing +x, at rest, turning at 2 rad/s counter-clockwise, the ball 0.1 m ahead: the
+        // ball moves 0.2 m/s along +y; moving at 1 m/s along +x as well, (1, 0.2).
+        let mut me = RobotState {
+            key: crate::world::RobotKey {
+                team: crate::world::Team::Blue,
+                id: 0,
+            },
+            pos: Vector2::new(1.0, 1.0),
+            theta_rad: 0.0,
+            vel: Vector2::zeros(),
+            omega_radps: 2.0,
+            visible: true,
+        };
+        let ball = Vector2::new(1.1, 1.0);
+        assert!((ball_point_velocity(&me, ball) - Vector2::new(0.0, 0.2)).norm() < 1e-12);
+        me.vel = Vector2::new(1.0, 0.0);
+        assert!((ball_point_velocity(&me, ball) - Vector2::new(1.0, 0.2)).norm() < 1e-12);
     }
 
     #[test]

@@ -5,7 +5,7 @@
 //! the ball's centripetal force; when aimed it arms the kicker. All of it within the dribbling
 //! limits.
 
-use super::kick::{Aim, compensated};
+use super::kick::{Aim, ball_point_velocity, compensated};
 use super::{Situation, take_ball, unit};
 use crate::executor::command::RobotCommand;
 use crate::executor::motion::{Velocity, command, turn_rate};
@@ -66,7 +66,11 @@ impl Rotate {
             direction: s.kick_direction(),
             speed_mps: s.kick_speed_mps,
         };
-        let (heading, kick_speed) = compensated(aim, s.me.vel, p.kick.max_speed_mps);
+        let (heading, kick_speed) = compensated(
+            aim,
+            ball_point_velocity(s.me, s.ball.pos),
+            p.kick.max_speed_mps,
+        );
         let error = wrap_angle(heading - s.me.theta_rad);
         if error.abs() <= p.kick.aim_tolerance_rad {
             let motion = command(s.me, Velocity::zero(), &dribble, s.period_s);
@@ -234,11 +238,12 @@ mod closed_loop_tests {
             let (cmd, progress) = r.step(&s);
             assert_eq!(progress, Progress::InProgress);
             if cmd.kick_speed_mps > 0.0 {
-                // The ball leaves along the kicker plus the robot's velocity.
+                // The ball leaves along the kicker plus its own velocity on the robot (the
+                // robot's, and the turn's ω × r at the ball), as the simulator's kicker sends it.
                 let me = f.robot(ME).unwrap();
                 let ball = f.ball.unwrap().pos;
                 let wanted = (target - ball).normalize() * 4.0;
-                let out = unit(me.theta_rad) * cmd.kick_speed_mps + me.vel;
+                let out = unit(me.theta_rad) * cmd.kick_speed_mps + ball_point_velocity(me, ball);
                 // A heading error δ ≤ the aim tolerance moves the ball's velocity by at most
                 // |kick|·δ, so its direction by at most asin(|kick|·δ/|wanted|).
                 let bound = (cmd.kick_speed_mps * params.kick.aim_tolerance_rad / 4.0).asin();
