@@ -173,12 +173,9 @@ impl ValidationReport {
     /// Adds the episodes' figures and their targets ([`experiments::TARGETS`], and
     /// [`experiments::FRAME_TARGETS`] on vision).
     pub fn add_experiments(&mut self, report: experiments::ExperimentsReport) {
-        let frame_targets = match self.source {
-            FrameSource::Vision => &experiments::FRAME_TARGETS[..],
-            FrameSource::TrueFrames => &[],
-        };
         self.targets.extend(
-            frame_targets
+            self.source
+                .frame_targets(&experiments::FRAME_TARGETS)
                 .iter()
                 .chain(&experiments::TARGETS)
                 .map(|&(metric, target, figure)| check(metric, target, figure(&report))),
@@ -294,6 +291,15 @@ impl FrameSource {
         match self {
             FrameSource::Vision => "vision",
             FrameSource::TrueFrames => "true frames",
+        }
+    }
+
+    /// The per-frame targets that apply: `targets` on vision, none on the true frames (there
+    /// both sides evaluate the same predicates on the same state).
+    fn frame_targets<T>(self, targets: &[T]) -> &[T] {
+        match self {
+            FrameSource::Vision => targets,
+            FrameSource::TrueFrames => &[],
         }
     }
 }
@@ -443,11 +449,9 @@ pub fn compare(
         all_targets_met: false,
         experiments: None,
     };
-    let frame_targets = match run.source {
-        FrameSource::Vision => &FRAME_TARGETS[..],
-        FrameSource::TrueFrames => &[],
-    };
-    report.targets = frame_targets
+    report.targets = run
+        .source
+        .frame_targets(&FRAME_TARGETS)
         .iter()
         .chain(&TARGETS)
         .map(|&(metric, target, figure)| check(metric, target, figure(&report)))
