@@ -10,6 +10,7 @@ use std::time::Instant;
 
 use criterion::{Criterion, criterion_group};
 use nalgebra::Vector2;
+use ssl_skills::executor::motion::LastCommands;
 use ssl_skills::executor::planner::Bounds;
 use ssl_skills::executor::{Executor, ExecutorParams, Obstacle, Planner, Target};
 use ssl_skills::world::{BallState, Division, Frame, RefereeState, RobotKey, RobotState, Team};
@@ -99,11 +100,12 @@ fn tick(c: &mut Criterion) {
             .pos,
         );
         let mut ex = Executor::new(ExecutorParams::default());
+        let last = LastCommands::default();
         let mut t = 0.0;
         group.bench_function(name, |b| {
             b.iter(|| {
                 t += 1.0 / 60.0;
-                black_box(ex.tick(black_box(&f), ATTACKER, target, t))
+                black_box(ex.tick(black_box(&f), ATTACKER, target, t, &last))
             })
         });
     }
@@ -113,11 +115,12 @@ fn tick(c: &mut Criterion) {
         f.robots[12 + k].pos = Vector2::new(0.5, y);
     }
     let mut ex = Executor::new(ExecutorParams::default());
+    let last = LastCommands::default();
     let mut t = 0.0;
     group.bench_function("D-M", |b| {
         b.iter(|| {
             t += 1.0 / 60.0;
-            black_box(ex.tick(black_box(&f), ATTACKER, Target::Goal(1.0), t))
+            black_box(ex.tick(black_box(&f), ATTACKER, Target::Goal(1.0), t, &last))
         })
     });
     group.finish();

@@ -22,6 +22,7 @@ use prost::Message as _;
 
 use super::recording::Recording;
 use super::{Context, Outcome};
+use crate::executor::motion::LastCommands;
 use crate::executor::{Executor, ExecutorParams, Failure, Progress, RobotCommand, Status, Target};
 use crate::labels::Skill;
 use crate::link::config::{DEFAULT_REFEREE, DEFAULT_TRACKER, DEFAULT_VISION, parse_listen};
@@ -204,9 +205,10 @@ pub(super) fn run(context: &Context, args: &LiveArgs) -> Result<Outcome> {
     if config.tracker.is_none() && world.source == SourceChoice::Auto {
         world.source = SourceChoice::Vision;
     }
-    let mut builder = FrameBuilder::new(world);
+    let mut builder = FrameBuilder::new(world.online());
     let mut executor = Executor::new(ExecutorParams::default());
     let mut tally = Tally::default();
+    let mut last = LastCommands::default();
     let started = Instant::now();
     let deadline = args
         .duration
@@ -252,10 +254,16 @@ pub(super) fn run(context: &Context, args: &LiveArgs) -> Result<Outcome> {
         if let Some(feedback) = link.feedback(robot) {
             executor.feedback(&feedback);
         }
-        let (command, status) =
-            executor.tick(&frame, robot, target.resolve(&frame, team), frame.t_s);
+        let (command, status) = executor.tick(
+            &frame,
+            robot,
+            target.resolve(&frame, team),
+            frame.t_s,
+            &last,
+        );
         // Only our own team is linked, so sending cannot be refused.
         let _ = link.send(&[command]);
+        last.record(&frame, &[command], frame.t_s);
         tally.ticks += 1;
         if let Some(i) = status
             .skill

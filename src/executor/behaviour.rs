@@ -3,13 +3,14 @@
 //! highest) and *receiving* (meeting a free ball that rolls toward it on the ball's line), and
 //! the two opponents, *Drive to ball* (go for the ball and take it on the
 //! dribbler) and *Clear ball* (get to the side of the ball and kick it toward the nearest
-//! touch line). Each is one stateless call per robot per tick; the attacker ρ runs the SDA
-//! through [`super::Executor`].
+//! touch line). Each is one stateless call per robot per tick, given where the robot's
+//! acceleration [`Ramp`] starts (the caller keeps the [`super::motion::LastCommands`]); the
+//! attacker ρ runs the SDA through [`super::Executor`].
 
 use nalgebra::Vector2;
 
 use super::command::RobotCommand;
-use super::motion::{command, toward_pose};
+use super::motion::{Ramp, command, toward_pose};
 use super::params::ExecutorParams;
 use super::skills::align::around_ball;
 use super::skills::kick::Aim;
@@ -38,12 +39,17 @@ impl Area {
 }
 
 /// *Drive to ball*: head for the ball and take it on the dribbler.
-pub fn drive_to_ball(frame: &Frame, robot: RobotKey, params: &ExecutorParams) -> RobotCommand {
+pub fn drive_to_ball(
+    frame: &Frame,
+    robot: RobotKey,
+    params: &ExecutorParams,
+    ramp: &Ramp,
+) -> RobotCommand {
     let (Some(me), Some(ball)) = (frame.robot(robot), frame.ball) else {
         return RobotCommand::stop(robot);
     };
     RobotCommand {
-        motion: take_ball(me, ball.pos, params, params.control.period_s),
+        motion: take_ball(me, ball.pos, params, ramp),
         dribbler_speed_rpm: params.robot.dribbler_rpm,
         ..RobotCommand::stop(robot)
     }
@@ -56,7 +62,12 @@ pub fn drive_to_ball(frame: &Frame, robot: RobotKey, params: &ExecutorParams) ->
 /// aim flipped with the vision noise of a ball resting on the axis, as in EXP1's start: the
 /// robot's waypoint jumped between the two sides each frame, and it crept straight at the
 /// ball at 0.2 m/s instead of going round.)
-pub fn clear_ball(frame: &Frame, robot: RobotKey, params: &ExecutorParams) -> RobotCommand {
+pub fn clear_ball(
+    frame: &Frame,
+    robot: RobotKey,
+    params: &ExecutorParams,
+    ramp: &Ramp,
+) -> RobotCommand {
     let (Some(me), Some(ball)) = (frame.robot(robot), frame.ball) else {
         return RobotCommand::stop(robot);
     };
@@ -69,7 +80,7 @@ pub fn clear_ball(frame: &Frame, robot: RobotKey, params: &ExecutorParams) -> Ro
         direction: Vector2::new(0.0, if side >= 0.0 { 1.0 } else { -1.0 }),
         speed_mps: params.kick.max_speed_mps,
     };
-    let (motion, kick_speed_mps) = around_ball(me, ball.pos, aim, params, params.control.period_s);
+    let (motion, kick_speed_mps) = around_ball(me, ball.pos, aim, params, ramp);
     RobotCommand {
         motion,
         kick_speed_mps,
@@ -141,7 +152,12 @@ pub fn open_spot(
 /// phase MOVE_TO_ACTUAL_BALL_LINE; Dies `TryReceive`, its intercept line; RoboTeam
 /// `ReceiveBall`): a kick within the kicker's aim tolerance (0.1 rad) is 0.17 m off at 1.7 m,
 /// beyond a standing robot's reach.
-pub fn receive(frame: &Frame, robot: RobotKey, params: &ExecutorParams) -> Option<RobotCommand> {
+pub fn receive(
+    frame: &Frame,
+    robot: RobotKey,
+    params: &ExecutorParams,
+    ramp: &Ramp,
+) -> Option<RobotCommand> {
     let me = frame.robot(robot)?;
     let ball = frame.ball?;
     let direction = ball.vel.try_normalize(1e-9)?;
@@ -161,7 +177,7 @@ pub fn receive(frame: &Frame, robot: RobotKey, params: &ExecutorParams) -> Optio
     let limits = params.robot.limits();
     let wanted = toward_pose(me, meet, angle_of(-direction), &limits);
     Some(RobotCommand {
-        motion: command(me, wanted, &limits, params.control.period_s),
+        motion: command(me, wanted, &limits, ramp),
         dribbler_speed_rpm: params.robot.dribbler_rpm,
         ..RobotCommand::stop(robot)
     })
@@ -175,12 +191,13 @@ pub fn get_open(
     passer: RobotKey,
     area: Area,
     params: &ExecutorParams,
+    ramp: &Ramp,
 ) -> RobotCommand {
-    if let Some(meet) = receive(frame, robot, params) {
+    if let Some(meet) = receive(frame, robot, params, ramp) {
         return meet;
     }
     match open_spot(frame, robot, passer, area, params) {
-        Some(spot) => go_to(frame, robot, spot, params),
+        Some(spot) => go_to(frame, robot, spot, params, ramp),
         None => RobotCommand::stop(robot),
     }
 }
@@ -192,6 +209,7 @@ pub fn go_to(
     robot: RobotKey,
     spot: Vector2<f64>,
     params: &ExecutorParams,
+    ramp: &Ramp,
 ) -> RobotCommand {
     let Some(me) = frame.robot(robot) else {
         return RobotCommand::stop(robot);
@@ -202,7 +220,7 @@ pub fn go_to(
     let limits = params.robot.limits();
     let wanted = toward_pose(me, spot, face, &limits);
     RobotCommand {
-        motion: command(me, wanted, &limits, params.control.period_s),
+        motion: command(me, wanted, &limits, ramp),
         ..RobotCommand::stop(robot)
     }
 }
@@ -213,6 +231,11 @@ mod tests {
     use crate::executor::motion::field_velocity;
     use crate::executor::testkit::{ME, frame, opponent, robot, v};
     use crate::world::Team;
+
+    /// The ramp of a robot that stands still and was sent nothing.
+    fn at_rest(f: &Frame) -> Ramp {
+        Ramp::measured(f.robot(ME).expect("ME in the frame"), 1.0 / 60.0)
+    }
 
     const PASSER: RobotKey = RobotKey {
         team: Team::Yellow,
@@ -230,7 +253,7 @@ mod tests {
     #[test]
     fn drive_to_ball_heads_for_it_with_the_dribbler_on() {
         let f = frame(v(0.0, 0.0), vec![robot(ME, -1.0, 0.0, 0.0)]);
-        let cmd = drive_to_ball(&f, ME, &ExecutorParams::default());
+        let cmd = drive_to_ball(&f, ME, &ExecutorParams::default(), &at_rest(&f));
         let vel = field_velocity(0.0, &cmd.motion).linear;
         assert!(vel.x > 0.0 && vel.y.abs() < 1e-12, "{vel:?}");
         assert!(cmd.dribbler_speed_rpm > 0.0 && cmd.kick_speed_mps == 0.0);
@@ -244,18 +267,21 @@ mod tests {
             v(0.0, 0.5),
             vec![robot(ME, 0.0, 0.5 - 0.1165, std::f64::consts::FRAC_PI_2)],
         );
-        let cmd = clear_ball(&behind, ME, &params);
+        let cmd = clear_ball(&behind, ME, &params, &at_rest(&behind));
         assert_eq!(cmd.kick_speed_mps, params.kick.max_speed_mps);
         // From the +y side it goes around first, kicker disarmed.
         let front = frame(v(0.0, 0.5), vec![robot(ME, 0.0, 0.8, -1.5)]);
-        assert_eq!(clear_ball(&front, ME, &params).kick_speed_mps, 0.0);
+        assert_eq!(
+            clear_ball(&front, ME, &params, &at_rest(&front)).kick_speed_mps,
+            0.0
+        );
         // In the −y half the kick goes toward −y: from the +y side of the ball.
         let mirrored = frame(
             v(0.0, -0.5),
             vec![robot(ME, 0.0, -0.5 + 0.1165, -std::f64::consts::FRAC_PI_2)],
         );
         assert_eq!(
-            clear_ball(&mirrored, ME, &params).kick_speed_mps,
+            clear_ball(&mirrored, ME, &params, &at_rest(&mirrored)).kick_speed_mps,
             params.kick.max_speed_mps
         );
     }
@@ -271,7 +297,10 @@ mod tests {
                 v(0.0, ball_y),
                 vec![robot(ME, 0.26, -0.02, std::f64::consts::PI)],
             );
-            let vel = field_velocity(std::f64::consts::PI, &clear_ball(&f, ME, &params).motion);
+            let vel = field_velocity(
+                std::f64::consts::PI,
+                &clear_ball(&f, ME, &params, &at_rest(&f)).motion,
+            );
             vel.linear
         };
         for ball_y in [0.001, -0.001] {
@@ -301,7 +330,7 @@ mod tests {
         );
         assert!(spot.y.abs() > 0.2, "out of the marker's shadow: {spot:?}");
         // The command drives there.
-        let cmd = get_open(&marked, ME, PASSER, area, &params);
+        let cmd = get_open(&marked, ME, PASSER, area, &params, &at_rest(&marked));
         let vel = field_velocity(std::f64::consts::PI, &cmd.motion).linear;
         assert!(vel.dot(&(spot - v(3.0, 0.0))) > 0.0);
         // Unmarked, the receiver's own spot is as good as any: it stays.
@@ -384,11 +413,11 @@ mod tests {
             ],
         );
         f.ball.as_mut().unwrap().vel = v(3.0, 0.0);
-        let cmd = receive(&f, ME, &params).expect("a pass on its way");
+        let cmd = receive(&f, ME, &params, &at_rest(&f)).expect("a pass on its way");
         let vel = field_velocity(std::f64::consts::PI, &cmd.motion).linear;
         assert!(vel.y < 0.0 && vel.x.abs() < 1e-9, "{vel:?}");
         assert!(cmd.dribbler_speed_rpm > 0.0 && cmd.kick_speed_mps == 0.0);
-        assert_eq!(get_open(&f, ME, PASSER, area, &params), cmd);
+        assert_eq!(get_open(&f, ME, PASSER, area, &params, &at_rest(&f)), cmd);
         // Moving away from the receiver, slower than 0.7 m/s, or on a robot's dribbler (the
         // passer carrying it at 3 m/s, 0.11 m ahead of its centre): no pass to meet.
         let mut away = f.clone();
@@ -398,7 +427,10 @@ mod tests {
         let mut carried = f.clone();
         carried.ball.as_mut().unwrap().pos = v(-0.39, 0.0);
         for (name, frame) in [("away", away), ("slow", slow), ("carried", carried)] {
-            assert!(receive(&frame, ME, &params).is_none(), "{name}");
+            assert!(
+                receive(&frame, ME, &params, &at_rest(&frame)).is_none(),
+                "{name}"
+            );
         }
     }
 }

@@ -5,7 +5,7 @@ use nalgebra::Vector2;
 
 use super::command::RobotCommand;
 use super::contact::Contact;
-use super::motion::field_velocity;
+use super::motion::{Ramp, field_velocity};
 use super::params::ExecutorParams;
 use super::planner::{Bounds, Obstacle};
 use super::skills::Situation;
@@ -94,7 +94,7 @@ pub fn situation<'a>(
         target,
         kick_speed_mps: 4.0,
         now_s: 0.0,
-        period_s: 1.0 / 60.0,
+        ramp: Ramp::measured(frame.robot(ME).expect("ME in the frame"), 1.0 / 60.0),
         contact,
         obstacles,
         bounds: Bounds::field(&frame.geometry, params.robot.radius_m),

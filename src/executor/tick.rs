@@ -9,6 +9,7 @@ use nalgebra::Vector2;
 use super::command::{RobotCommand, RobotFeedback};
 use super::contact::{ContactTracker, Sensed};
 use super::decide::{Target, decide};
+use super::motion::{LastCommands, Ramp};
 use super::params::ExecutorParams;
 use super::planner::{Bounds, Obstacle, Planner};
 use super::skills::{Running, Situation};
@@ -117,13 +118,15 @@ impl Executor {
     }
 
     /// One control step for `robot` to move the ball to `target` at time `now_s` (s, any
-    /// clock that only moves forward).
+    /// clock that only moves forward); `last` holds the commands sent so far on that clock,
+    /// where the acceleration limit starts.
     pub fn tick(
         &mut self,
         frame: &Frame,
         robot: RobotKey,
         target: Target,
         now_s: f64,
+        last: &LastCommands,
     ) -> (RobotCommand, Status) {
         let period_s = self.period(now_s);
         let (Some(me), Some(ball)) = (frame.robot(robot), frame.ball.as_ref()) else {
@@ -175,7 +178,10 @@ impl Executor {
                 Target::Goal(_) => self.params.kick.shot_speed_mps,
             },
             now_s,
-            period_s,
+            ramp: Ramp {
+                from: last.from(me, now_s, &self.params.control),
+                period_s,
+            },
             contact,
             obstacles: &self.obstacles,
             bounds: Bounds::field(&frame.geometry, self.params.robot.radius_m),
@@ -275,7 +281,7 @@ mod tests {
     const PASS: Target = Target::Point(Vector2::new(3.0, 0.0));
 
     fn first_tick(f: &Frame) -> (RobotCommand, Status) {
-        Executor::new(ExecutorParams::default()).tick(f, ME, PASS, 0.0)
+        Executor::new(ExecutorParams::default()).tick(f, ME, PASS, 0.0, &LastCommands::default())
     }
 
     fn skill_of(status: &Status) -> Skill {
@@ -339,21 +345,21 @@ mod tests {
     fn a_kick_toward_the_target_finishes_the_job() {
         let mut f = frame(v(0.0, 0.0), vec![robot(ME, -0.1165, 0.0, 0.0)]);
         let mut ex = Executor::new(ExecutorParams::default());
-        let (cmd, status) = ex.tick(&f, ME, PASS, 0.0);
+        let (cmd, status) = ex.tick(&f, ME, PASS, 0.0, &LastCommands::default());
         assert!(cmd.kick_speed_mps > 0.0 && status.progress == Progress::InProgress);
         // Next frame: the ball leaves at 4 m/s toward p_t.
         let ball = f.ball.as_mut().unwrap();
         ball.pos = v(0.07, 0.0);
         ball.vel = v(4.0, 0.0);
         for k in 1..4 {
-            let (cmd, status) = ex.tick(&f, ME, PASS, k as f64 / 60.0);
+            let (cmd, status) = ex.tick(&f, ME, PASS, k as f64 / 60.0, &LastCommands::default());
             assert_eq!(status.progress, Progress::Done);
             assert_eq!(status.skill, Some(Skill::Kick));
             assert_eq!(cmd, RobotCommand::stop(ME));
         }
         // A new job starts again.
         ex.reset();
-        let (_, status) = ex.tick(&f, ME, PASS, 1.0);
+        let (_, status) = ex.tick(&f, ME, PASS, 1.0, &LastCommands::default());
         assert_eq!(status.progress, Progress::InProgress);
     }
 
@@ -361,9 +367,9 @@ mod tests {
     fn a_ball_kicked_the_wrong_way_is_not_a_success() {
         let mut f = frame(v(0.0, 0.0), vec![robot(ME, -0.1165, 0.0, 0.0)]);
         let mut ex = Executor::new(ExecutorParams::default());
-        ex.tick(&f, ME, PASS, 0.0);
+        ex.tick(&f, ME, PASS, 0.0, &LastCommands::default());
         f.ball.as_mut().unwrap().vel = v(0.0, 4.0);
-        let (_, status) = ex.tick(&f, ME, PASS, 1.0 / 60.0);
+        let (_, status) = ex.tick(&f, ME, PASS, 1.0 / 60.0, &LastCommands::default());
         assert_ne!(status.progress, Progress::Done);
     }
 
@@ -392,7 +398,7 @@ mod tests {
         let mut blocked_at = None;
         for k in 0..90 {
             let t = k as f64 / 60.0;
-            let (_, status) = ex.tick(&f, ME, PASS, t);
+            let (_, status) = ex.tick(&f, ME, PASS, t, &LastCommands::default());
             if status.progress == Progress::Failed(Failure::Blocked) {
                 blocked_at = Some(t);
                 break;
@@ -415,7 +421,7 @@ mod tests {
             robot: ME,
             dribbler_ball_contact: Some(true),
         });
-        let (cmd, status) = ex.tick(&f, ME, PASS, 0.0);
+        let (cmd, status) = ex.tick(&f, ME, PASS, 0.0, &LastCommands::default());
         assert_eq!(skill_of(&status), Skill::DribblingRotate);
         // Holding still with the ball during the grab time.
         assert_eq!(
@@ -439,8 +445,10 @@ mod tests {
         let mut ex = Executor::new(ExecutorParams::default());
         let touch = ex.params().robot.touch_distance_m();
         let dt = 1.0 / 60.0;
+        let mut last = LastCommands::default();
         for k in 0..600 {
-            let (cmd, status) = ex.tick(&f, ME, PASS, k as f64 * dt);
+            let (cmd, status) = ex.tick(&f, ME, PASS, k as f64 * dt, &last);
+            last.record(&f, &[cmd], k as f64 * dt);
             if cmd.kick_speed_mps > 0.0 {
                 assert_eq!(skill_of(&status), Skill::Kick, "the SDA hands over to K");
                 let me = f.robot(ME).unwrap();
@@ -473,7 +481,7 @@ mod tests {
         // 0.5 m behind the ball on the line to p_t (not aligned yet: beyond ε_d), facing it:
         // A-D runs and drives straight in, which is K's motion.
         let f = frame(v(0.0, 0.0), vec![robot(ME, -0.5, 0.0, 0.0)]);
-        let (_, status) = forced().tick(&f, ME, PASS, 0.0);
+        let (_, status) = forced().tick(&f, ME, PASS, 0.0, &LastCommands::default());
         assert_eq!(
             skill_of(&status),
             Skill::AlignNonDribbling,
@@ -482,7 +490,7 @@ mod tests {
         assert_eq!(status.skill, Some(Skill::Kick), "the maneuver executed");
         // In front of the ball: it has to go round it.
         let f = frame(v(0.0, 0.0), vec![robot(ME, 0.3, 0.05, 3.0)]);
-        let (_, status) = forced().tick(&f, ME, PASS, 0.0);
+        let (_, status) = forced().tick(&f, ME, PASS, 0.0, &LastCommands::default());
         assert_eq!(status.skill, Some(Skill::AlignNonDribbling));
     }
 }

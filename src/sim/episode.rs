@@ -60,18 +60,13 @@ impl VisionPerception {
         }
     }
 
-    /// The world model as the robots use it online: vision only, no reorder wait (the
-    /// simulator sends in capture order) and a robot fit window of ±2 frames (±33 ms, about the
-    /// 35 ms vision delay of the league's realistic simulator presets; the offline default of
-    /// ±100 ms smooths more but would add 100 ms of latency to control).
+    /// The world model as the robots use it online ([`WorldConfig::online`]), on vision only.
     pub fn online_config() -> WorldConfig {
-        let mut config = WorldConfig {
+        WorldConfig {
             source: SourceChoice::Vision,
-            reorder_window_s: 0.0,
             ..WorldConfig::default()
-        };
-        config.robot.fit_half_window_s = 2.0 / 60.0;
-        config
+        }
+        .online()
     }
 }
 

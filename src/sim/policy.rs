@@ -7,6 +7,7 @@ use serde::Serialize;
 use super::episode::{EpisodeSpec, Policy};
 use super::scenario::{Approach, GET_OPEN_AREA, Opponent, RHO, RHO2, TAKER};
 use crate::executor::behaviour::{self, Area};
+use crate::executor::motion::LastCommands;
 use crate::executor::{Executor, ExecutorParams, Progress, RobotCommand, Target};
 use crate::labels::Skill;
 use crate::world::{Frame, RobotKey};
@@ -95,6 +96,7 @@ pub struct ExperimentPolicy {
     rho: Executor,
     opponent: Opponent,
     area: Area,
+    last: LastCommands,
 }
 
 impl ExperimentPolicy {
@@ -116,6 +118,7 @@ impl ExperimentPolicy {
                 min: GET_OPEN_AREA.min,
                 max: GET_OPEN_AREA.max,
             },
+            last: LastCommands::default(),
         }
     }
 }
@@ -130,9 +133,10 @@ impl Policy for ExperimentPolicy {
         commands: &mut Vec<RobotCommand>,
         decisions: &mut Vec<RobotDecision>,
     ) {
+        let first = commands.len();
         if let Some(receiver) = frame.robot(RHO2) {
             let target = Target::Point(receiver.pos);
-            let (mut command, mut status) = self.rho.tick(frame, RHO, target, now_s);
+            let (mut command, mut status) = self.rho.tick(frame, RHO, target, now_s, &self.last);
             // A kicked ball slower than a kick (the executor's own kick-detection speed) is
             // no longer a pass: it was blocked or died, and ρ plays it again (the paper's
             // A-D rebounds off T).
@@ -141,7 +145,7 @@ impl Policy for ExperimentPolicy {
                 .is_some_and(|b| b.vel.norm() < self.params.kick.success_speed_mps);
             if status.progress == Progress::Done && pass_died {
                 self.rho.reset();
-                (command, status) = self.rho.tick(frame, RHO, target, now_s);
+                (command, status) = self.rho.tick(frame, RHO, target, now_s, &self.last);
             }
             commands.push(command);
             decisions.push(RobotDecision {
@@ -153,16 +157,21 @@ impl Policy for ExperimentPolicy {
                 progress: ProgressLabel::of(status.progress),
             });
         }
+        let control = &self.params.control;
+        let ramp = self.last.ramp(frame, RHO2, now_s, control);
         commands.push(behaviour::get_open(
             frame,
             RHO2,
             RHO,
             self.area,
             &self.params,
+            &ramp,
         ));
+        let ramp = self.last.ramp(frame, TAKER, now_s, control);
         commands.push(match self.opponent {
-            Opponent::DriveToBall => behaviour::drive_to_ball(frame, TAKER, &self.params),
-            Opponent::ClearBall => behaviour::clear_ball(frame, TAKER, &self.params),
+            Opponent::DriveToBall => behaviour::drive_to_ball(frame, TAKER, &self.params, &ramp),
+            Opponent::ClearBall => behaviour::clear_ball(frame, TAKER, &self.params, &ramp),
         });
+        self.last.record(frame, &commands[first..], now_s);
     }
 }

@@ -71,6 +71,19 @@ impl Default for WorldConfig {
     }
 }
 
+impl WorldConfig {
+    /// This configuration as robots use it online, to control from: no reorder wait (camera
+    /// packets come in capture order over the network, and waiting delays every frame) and a
+    /// robot fit window of ±2 frames (±33 ms, about the 35 ms vision delay of the league's
+    /// realistic simulator presets). The offline ±100 ms smooths more, but a robot driven at
+    /// its full acceleration from positions that old overshoots and runs into the ball.
+    pub fn online(mut self) -> WorldConfig {
+        self.reorder_window_s = 0.0;
+        self.robot.fit_half_window_s = 2.0 / 60.0;
+        self
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

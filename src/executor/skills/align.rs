@@ -9,7 +9,7 @@ use nalgebra::Vector2;
 use super::kick::{Aim, Approach, strike};
 use super::{Situation, angle_of, unit};
 use crate::executor::command::{Motion, RobotCommand};
-use crate::executor::motion::{command, toward_pose};
+use crate::executor::motion::{Ramp, command, toward_pose};
 use crate::executor::params::ExecutorParams;
 use crate::executor::status::Progress;
 use crate::labels::Skill;
@@ -23,7 +23,7 @@ pub fn around_ball(
     ball: Vector2<f64>,
     aim: Aim,
     params: &ExecutorParams,
-    period_s: f64,
+    ramp: &Ramp,
 ) -> (Motion, f64) {
     let spec = &params.robot;
     let align = &params.align;
@@ -33,7 +33,7 @@ pub fn around_ball(
     let to_go = angle_to_behind(me, ball, aim);
     let standoff = spec.ball_hold_distance_m() + align.standoff_gap_m;
     if to_go.abs() <= align.behind_tolerance_rad && offset.norm() <= standoff + align.clearance_m {
-        return strike(me, ball, aim, params, period_s);
+        return strike(me, ball, aim, params, ramp);
     }
     let waypoint = if to_go.abs() <= align.behind_tolerance_rad {
         ball + unit(behind) * standoff
@@ -47,7 +47,7 @@ pub fn around_ball(
     let limits = spec.limits();
     let face_ball = angle_of(ball - me.pos);
     let wanted = toward_pose(me, waypoint, face_ball, &limits);
-    (command(me, wanted, &limits, period_s), 0.0)
+    (command(me, wanted, &limits, ramp), 0.0)
 }
 
 /// The bearing (rad) still to go round the ball from `me` to the point behind it for `aim`.
@@ -79,7 +79,7 @@ impl Align {
         };
         self.circling =
             angle_to_behind(s.me, s.ball.pos, aim).abs() > s.params.align.behind_tolerance_rad;
-        let (motion, kick) = around_ball(s.me, s.ball.pos, aim, s.params, s.period_s);
+        let (motion, kick) = around_ball(s.me, s.ball.pos, aim, s.params, &s.ramp);
         (s.command(motion, kick, false), Progress::InProgress)
     }
 
@@ -123,7 +123,7 @@ mod tests {
         };
         let mut closest = f64::INFINITY;
         for tick in 0..600 {
-            let (motion, kick) = around_ball(&me, ball, aim, &params, dt);
+            let (motion, kick) = around_ball(&me, ball, aim, &params, &Ramp::measured(&me, dt));
             if kick > 0.0 {
                 return (closest, tick);
             }
@@ -182,7 +182,7 @@ mod tests {
             omega_radps: 0.0,
             visible: true,
         };
-        let (_, kick) = around_ball(&me, ball, aim, &params, 1.0 / 60.0);
+        let (_, kick) = around_ball(&me, ball, aim, &params, &Ramp::measured(&me, 1.0 / 60.0));
         assert_eq!(kick, 4.0);
     }
 }

@@ -81,7 +81,7 @@ impl DribbleMove {
     pub fn step(&mut self, s: &Situation, planner: &mut Planner) -> (RobotCommand, Progress) {
         let p = s.params;
         let dm = &p.dribble_move;
-        let hold = command(s.me, Velocity::zero(), &p.dribble.limits(), s.period_s);
+        let hold = command(s.me, Velocity::zero(), &p.dribble.limits(), &s.ramp);
         if s.timed_out(self.started_s, dm.timeout_s) {
             return (
                 s.command(hold, 0.0, true),
@@ -145,7 +145,7 @@ impl DribbleMove {
                 angular_radps: dm.gamma_per_s * error,
             }
         };
-        let motion = command(s.me, wanted, &limits, s.period_s);
+        let motion = command(s.me, wanted, &limits, &s.ramp);
         (s.command(motion, 0.0, true), Progress::InProgress)
     }
 
@@ -155,7 +155,7 @@ impl DribbleMove {
         self.turning = None;
         let lost_since = *self.lost_since_s.get_or_insert(s.now_s);
         if s.now_s - lost_since > p.dribble_move.regain_timeout_s {
-            let hold = command(s.me, Velocity::zero(), &p.robot.limits(), s.period_s);
+            let hold = command(s.me, Velocity::zero(), &p.robot.limits(), &s.ramp);
             return (
                 s.command(hold, 0.0, true),
                 Progress::Failed(Failure::BallLost),
@@ -166,7 +166,7 @@ impl DribbleMove {
         let next = path.get(1).copied().unwrap_or(goal);
         let limits = p.robot.limits();
         let wanted = toward_pose(s.me, next, angle_of(s.ball.pos - s.me.pos), &limits);
-        let motion = command(s.me, wanted, &limits, s.period_s);
+        let motion = command(s.me, wanted, &limits, &s.ramp);
         (s.command(motion, 0.0, true), Progress::InProgress)
     }
 }

@@ -10,7 +10,7 @@ use nalgebra::Vector2;
 
 use super::{Situation, angle_of, unit};
 use crate::executor::command::{Motion, RobotCommand};
-use crate::executor::motion::{Limits, command, toward_pose};
+use crate::executor::motion::{Limits, Ramp, command, toward_pose};
 use crate::executor::params::ExecutorParams;
 use crate::executor::status::{Failure, Progress};
 use crate::world::RobotState;
@@ -50,7 +50,7 @@ pub fn strike(
     ball: Vector2<f64>,
     aim: Aim,
     params: &ExecutorParams,
-    period_s: f64,
+    ramp: &Ramp,
 ) -> (Motion, f64) {
     let spec = &params.robot;
     let kick = &params.kick;
@@ -72,12 +72,7 @@ pub fn strike(
         speed_mps: kick.approach_speed_mps.min(spec.max_speed_mps),
         ..spec.limits()
     };
-    let motion = command(
-        me,
-        toward_pose(me, goal, heading, &limits),
-        &limits,
-        period_s,
-    );
+    let motion = command(me, toward_pose(me, goal, heading, &limits), &limits, ramp);
     (motion, if aimed { kick_speed } else { 0.0 })
 }
 
@@ -138,7 +133,7 @@ impl Kick {
             Ok(aim) => aim,
             Err(failed) => return failed,
         };
-        let (motion, kick_speed) = strike(s.me, s.ball.pos, aim, s.params, s.period_s);
+        let (motion, kick_speed) = strike(s.me, s.ball.pos, aim, s.params, &s.ramp);
         (s.command(motion, kick_speed, false), Progress::InProgress)
     }
 }
@@ -210,23 +205,13 @@ mod tests {
             speed_mps: 4.0,
         };
         // Behind the ball facing the target: armed at 4 m/s, driving forward.
-        let (motion, kick) = strike(
-            &robot(0.0, 0.0, 0.0, Vector2::zeros()),
-            ball,
-            aim,
-            &params,
-            1.0 / 60.0,
-        );
+        let me = robot(0.0, 0.0, 0.0, Vector2::zeros());
+        let (motion, kick) = strike(&me, ball, aim, &params, &Ramp::measured(&me, 1.0 / 60.0));
         assert_eq!(kick, 4.0);
         assert!(field_velocity(0.0, &motion).linear.x > 0.0);
         // Facing 0.15 rad off (beyond the 0.1 rad tolerance): not armed.
-        let (_, kick) = strike(
-            &robot(0.0, 0.0, 0.15, Vector2::zeros()),
-            ball,
-            aim,
-            &params,
-            1.0 / 60.0,
-        );
+        let me = robot(0.0, 0.0, 0.15, Vector2::zeros());
+        let (_, kick) = strike(&me, ball, aim, &params, &Ramp::measured(&me, 1.0 / 60.0));
         assert_eq!(kick, 0.0);
     }
 }

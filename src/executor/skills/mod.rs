@@ -12,7 +12,7 @@ use nalgebra::Vector2;
 
 use super::command::{Motion, RobotCommand};
 use super::contact::Contact;
-use super::motion::{command, toward_pose};
+use super::motion::{Ramp, command, toward_pose};
 use super::params::ExecutorParams;
 use super::planner::{Bounds, Obstacle, Planner};
 use super::robot::RobotSpec;
@@ -31,8 +31,9 @@ pub struct Situation<'a> {
     /// The speed (m/s) the ball should leave the kicker at toward p_t.
     pub kick_speed_mps: f64,
     pub now_s: f64,
-    /// The time (s) since the previous tick.
-    pub period_s: f64,
+    /// Where this tick's acceleration limit starts (the robot's last command while it is in
+    /// force), over the time since the previous tick.
+    pub ramp: Ramp,
     pub contact: Contact,
     /// Every other robot, inflated for the planner.
     pub obstacles: &'a [Obstacle],
@@ -99,12 +100,12 @@ pub fn take_ball(
     me: &RobotState,
     ball: Vector2<f64>,
     params: &ExecutorParams,
-    period_s: f64,
+    ramp: &Ramp,
 ) -> Motion {
     let goal = ball_approach(me, ball, &params.robot);
     let limits = params.robot.limits();
     let wanted = toward_pose(me, goal, angle_of(ball - me.pos), &limits);
-    command(me, wanted, &limits, period_s)
+    command(me, wanted, &limits, ramp)
 }
 
 /// The skill the SDA chose, with its state.

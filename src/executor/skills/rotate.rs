@@ -52,14 +52,14 @@ impl Rotate {
                 );
             }
             // Straight at the ball, facing it, to put it on the dribbler.
-            let motion = take_ball(s.me, s.ball.pos, p, s.period_s);
+            let motion = take_ball(s.me, s.ball.pos, p, &s.ramp);
             return (s.command(motion, 0.0, true), Progress::InProgress);
         }
         self.had_ball = true;
         let dribble = p.dribble.limits();
         if s.contact.held_for_s < p.dribble.grab_s {
             // Let the ball settle on the dribbler before turning with it.
-            let motion = command(s.me, Velocity::zero(), &dribble, s.period_s);
+            let motion = command(s.me, Velocity::zero(), &dribble, &s.ramp);
             return (s.command(motion, 0.0, true), Progress::InProgress);
         }
         let aim = Aim {
@@ -73,11 +73,11 @@ impl Rotate {
         );
         let error = wrap_angle(heading - s.me.theta_rad);
         if error.abs() <= p.kick.aim_tolerance_rad {
-            let motion = command(s.me, Velocity::zero(), &dribble, s.period_s);
+            let motion = command(s.me, Velocity::zero(), &dribble, &s.ramp);
             return (s.command(motion, kick_speed, true), Progress::InProgress);
         }
         let wanted = circling(s, error, &p.rotate);
-        let motion = command(s.me, wanted, &dribble, s.period_s);
+        let motion = command(s.me, wanted, &dribble, &s.ramp);
         (s.command(motion, 0.0, true), Progress::InProgress)
     }
 }
@@ -88,8 +88,9 @@ fn circling(s: &Situation, error: f64, rotate: &RotateParams) -> Velocity {
     let max_omega = limits.angular_radps.min(limits.speed_mps / rotate.radius_m);
     let wanted = turn_rate(error, &limits).clamp(-max_omega, max_omega);
     // The angular rate this tick can reach: φ follows the ω actually commanded.
-    let step = limits.angular_accel_radps2 * s.period_s;
-    let omega = s.me.omega_radps + (wanted - s.me.omega_radps).clamp(-step, step);
+    let step = limits.angular_accel_radps2 * s.ramp.period_s;
+    let from = s.ramp.from.angular_radps;
+    let omega = from + (wanted - from).clamp(-step, step);
     let phi = heading_offset_rad(omega, rotate.radius_m, rotate.mu, rotate.max_offset_rad);
     // Heading inward by φ: the velocity points φ outward of the heading.
     let travel = s.me.theta_rad - omega.signum() * phi;
@@ -100,12 +101,7 @@ fn circling(s: &Situation, error: f64, rotate: &RotateParams) -> Velocity {
 }
 
 fn stop(s: &Situation) -> crate::executor::command::Motion {
-    command(
-        s.me,
-        Velocity::zero(),
-        &s.params.dribble.limits(),
-        s.period_s,
-    )
+    command(s.me, Velocity::zero(), &s.params.dribble.limits(), &s.ramp)
 }
 
 #[cfg(test)]

@@ -16,6 +16,7 @@ use serde::Serialize;
 use super::referee::Restart;
 use crate::events::contact::distance_to_segment;
 use crate::executor::behaviour::{self, Area};
+use crate::executor::motion::{LastCommands, Ramp};
 use crate::executor::{Executor, ExecutorParams, Progress, RobotCommand, Target};
 use crate::labels::Skill;
 use crate::labels::evaluation::{Target as PassTarget, best_target};
@@ -180,6 +181,8 @@ pub struct Teams {
     /// The restart's ball spot, until the ball is in play.
     restart_spot: Option<Vector2<f64>>,
     last_restart: Option<Restart>,
+    /// Every robot's last command, where its next acceleration ramp starts.
+    last: LastCommands,
 }
 
 impl Teams {
@@ -207,12 +210,26 @@ impl Teams {
             players: BTreeMap::new(),
             restart_spot: None,
             last_restart: None,
+            last: LastCommands::default(),
         }
     }
 
     /// Commands for every robot of `frame` at simulated time `now_s`; decisions of the
     /// ball-playing robots go to `decisions`.
     pub fn act(
+        &mut self,
+        frame: &Frame,
+        referee: RefereeView,
+        now_s: f64,
+        commands: &mut Vec<RobotCommand>,
+        decisions: &mut Vec<GameDecision>,
+    ) {
+        let first = commands.len();
+        self.command_all(frame, referee, now_s, commands, decisions);
+        self.last.record(frame, &commands[first..], now_s);
+    }
+
+    fn command_all(
         &mut self,
         frame: &Frame,
         referee: RefereeView,
@@ -243,6 +260,7 @@ impl Teams {
                     robot.key,
                     spot,
                     &self.params[&robot.key.team],
+                    &self.ramp(frame, robot.key, now_s),
                 ));
             }
             return;
@@ -278,15 +296,15 @@ impl Teams {
                 let (command, decision) = if Some(key) == player && team == ball_team {
                     self.sda(frame, key, s, now_s)
                 } else if Some(key) == player && !taken {
-                    (self.keep_away(frame, robot, s), None)
+                    (self.keep_away(frame, robot, s, now_s), None)
                 } else if Some(key) == player {
                     self.press(frame, key, s, now_s)
                 } else if key.id == GOALKEEPER_ID {
-                    (self.keep(frame, key, s), None)
+                    (self.keep(frame, key, s, now_s), None)
                 } else if team == ball_team {
                     (self.get_open(frame, key, player, s, now_s), None)
                 } else {
-                    (self.mark(frame, key, &field, player, s), None)
+                    (self.mark(frame, key, &field, player, s, now_s), None)
                 };
                 if decision.is_none_or(|d| d.behaviour != Behaviour::Sda) {
                     self.end_job(key);
@@ -295,6 +313,12 @@ impl Teams {
                 decisions.extend(decision);
             }
         }
+    }
+
+    /// Where `key`'s acceleration ramp starts for a behaviour's tick at `now_s`.
+    fn ramp(&self, frame: &Frame, key: RobotKey, now_s: f64) -> Ramp {
+        self.last
+            .ramp(frame, key, now_s, &self.params[&key.team].control)
     }
 
     fn stop_jobs(&mut self) {
@@ -401,7 +425,7 @@ impl Teams {
         };
         let params = &self.params[&key.team];
         let executor = self.executors.get_mut(&key).expect("every robot has one");
-        let (mut command, mut status) = executor.tick(frame, key, goal, now_s);
+        let (mut command, mut status) = executor.tick(frame, key, goal, now_s, &self.last);
         let finished = match status.progress {
             Progress::Done => pass_died(frame, params),
             Progress::Failed(_) => true,
@@ -420,7 +444,7 @@ impl Teams {
                 Aim::Shot => Target::Goal(s),
             };
             let executor = self.executors.get_mut(&key).expect("every robot has one");
-            (command, status) = executor.tick(frame, key, goal, now_s);
+            (command, status) = executor.tick(frame, key, goal, now_s, &self.last);
         }
         let decision = GameDecision {
             t_s: now_s,
@@ -449,15 +473,16 @@ impl Teams {
     ) -> (RobotCommand, Option<GameDecision>) {
         let ball_x = frame.ball.map_or(0.0, |b| b.pos.x);
         let own_half = ball_x * s < 0.0;
+        let ramp = self.ramp(frame, key, now_s);
         let (command, behaviour, intent) = if own_half {
             (
-                behaviour::clear_ball(frame, key, &self.params[&key.team]),
+                behaviour::clear_ball(frame, key, &self.params[&key.team], &ramp),
                 Behaviour::ClearBall,
                 Some(Intent::Clear),
             )
         } else {
             (
-                behaviour::drive_to_ball(frame, key, &self.params[&key.team]),
+                behaviour::drive_to_ball(frame, key, &self.params[&key.team], &ramp),
                 Behaviour::DriveToBall,
                 None,
             )
@@ -478,7 +503,7 @@ impl Teams {
     }
 
     /// Waits [`KEEP_AWAY_M`] from a restart's ball, on its way to its own goal.
-    fn keep_away(&self, frame: &Frame, robot: &RobotState, s: f64) -> RobotCommand {
+    fn keep_away(&self, frame: &Frame, robot: &RobotState, s: f64, now_s: f64) -> RobotCommand {
         let ball = frame.ball.map_or_else(Vector2::zeros, |b| b.pos);
         let goal = Vector2::new(-s * frame.geometry.field_length_m / 2.0, 0.0);
         let toward_goal = (goal - ball).try_normalize(1e-9).unwrap_or(Vector2::x());
@@ -487,10 +512,11 @@ impl Teams {
         } else {
             robot.pos
         };
-        behaviour::go_to(frame, robot.key, spot, &self.params[&robot.key.team])
+        let ramp = self.ramp(frame, robot.key, now_s);
+        behaviour::go_to(frame, robot.key, spot, &self.params[&robot.key.team], &ramp)
     }
 
-    fn keep(&self, frame: &Frame, key: RobotKey, s: f64) -> RobotCommand {
+    fn keep(&self, frame: &Frame, key: RobotKey, s: f64, now_s: f64) -> RobotCommand {
         let g = &frame.geometry;
         let goal = Vector2::new(-s * g.field_length_m / 2.0, 0.0);
         let ball = frame.ball.map_or(goal, |b| b.pos);
@@ -499,7 +525,8 @@ impl Teams {
             .unwrap_or(Vector2::new(s, 0.0));
         let mut spot = goal + toward * KEEPER_DISTANCE_M;
         spot.y = spot.y.clamp(-g.goal_width_m / 2.0, g.goal_width_m / 2.0);
-        behaviour::go_to(frame, key, spot, &self.params[&key.team])
+        let ramp = self.ramp(frame, key, now_s);
+        behaviour::go_to(frame, key, spot, &self.params[&key.team], &ramp)
     }
 
     /// Get open in this receiver's area (its rank among the field teammates decides which);
@@ -512,7 +539,8 @@ impl Teams {
         s: f64,
         now_s: f64,
     ) -> RobotCommand {
-        if let Some(meet) = behaviour::receive(frame, key, &self.params[&key.team]) {
+        let ramp = self.ramp(frame, key, now_s);
+        if let Some(meet) = behaviour::receive(frame, key, &self.params[&key.team], &ramp) {
             return meet;
         }
         let Some(passer) = passer else {
@@ -534,7 +562,7 @@ impl Teams {
             }
         };
         match spot {
-            Some(spot) => self.go_to_off_the_ball(frame, key, spot),
+            Some(spot) => self.go_to_off_the_ball(frame, key, spot, &ramp),
             None => RobotCommand::stop(key),
         }
     }
@@ -543,14 +571,20 @@ impl Teams {
     /// spot is moved out of the ball's reach ([`crate::executor::params::TeamParams::ball_reach_m`]:
     /// nearer, the robot would hold or squeeze the ball its teammate plays) and reached round
     /// the ball.
-    fn go_to_off_the_ball(&self, frame: &Frame, key: RobotKey, spot: Vector2<f64>) -> RobotCommand {
+    fn go_to_off_the_ball(
+        &self,
+        frame: &Frame,
+        key: RobotKey,
+        spot: Vector2<f64>,
+        ramp: &Ramp,
+    ) -> RobotCommand {
         let params = &self.params[&key.team];
         let (Some(ball), Some(me)) = (frame.ball, frame.robot(key)) else {
-            return behaviour::go_to(frame, key, spot, params);
+            return behaviour::go_to(frame, key, spot, params, ramp);
         };
         let reach = params.team.ball_reach_m(&frame.geometry);
         let via = off_the_ball(me.pos, ball.pos, spot, reach);
-        behaviour::go_to(frame, key, via, params)
+        behaviour::go_to(frame, key, via, params, ramp)
     }
 
     /// Marks one of the ball team's receivers: the opponents nearest the own goal are taken
@@ -562,7 +596,9 @@ impl Teams {
         field: &[&RobotState],
         presser: Option<RobotKey>,
         s: f64,
+        now_s: f64,
     ) -> RobotCommand {
+        let ramp = self.ramp(frame, key, now_s);
         let g = &frame.geometry;
         let goal = Vector2::new(-s * g.field_length_m / 2.0, 0.0);
         let ball = frame.ball.map_or(goal, |b| b.pos);
@@ -595,13 +631,13 @@ impl Teams {
                     .try_normalize(1e-9)
                     .unwrap_or(Vector2::zeros());
                 let spot = receiver.pos + toward_ball * MARK_DISTANCE_M;
-                return self.go_to_off_the_ball(frame, key, spot);
+                return self.go_to_off_the_ball(frame, key, spot, &ramp);
             }
             markers.remove(i);
         }
         // No receiver left to mark: cover the way from the ball to the goal.
         let spot = goal + (ball - goal) * 0.5;
-        self.go_to_off_the_ball(frame, key, spot)
+        self.go_to_off_the_ball(frame, key, spot, &ramp)
     }
 
     /// Where `robot` goes during a stoppage.
