@@ -35,16 +35,21 @@ pub fn around_ball(
     if to_go.abs() <= align.behind_tolerance_rad && offset.norm() <= standoff + align.clearance_m {
         return strike(me, ball, aim, params, ramp);
     }
+    let mut limits = spec.limits();
     let waypoint = if to_go.abs() <= align.behind_tolerance_rad {
         ball + unit(behind) * standoff
     } else {
         let radius = spec.touch_distance_m()
             + align.clearance_m
             + align.far_side_margin_m * to_go.abs() / std::f64::consts::PI;
+        // On a circle of radius r the turn alone takes v²/r of the acceleration: faster than
+        // √(a·r) the robot cannot stay on it within its limit, swings past the point behind
+        // the ball and comes back (traced: EXP2's Clear-ball taker at 0.84 m/s on 0.14 m,
+        // twice through the point with its heading 0.6 rad off, never armed).
+        limits.speed_mps = limits.speed_mps.min((limits.accel_mps2 * radius).sqrt());
         let step = to_go.signum() * to_go.abs().min(align.orbit_step_rad);
         ball + unit(bearing + step) * radius
     };
-    let limits = spec.limits();
     let face_ball = angle_of(ball - me.pos);
     let wanted = toward_pose(me, waypoint, face_ball, &limits);
     (command(me, wanted, &limits, ramp), 0.0)
@@ -184,5 +189,42 @@ mod tests {
         };
         let (_, kick) = around_ball(&me, ball, aim, &params, &Ramp::measured(&me, 1.0 / 60.0));
         assert_eq!(kick, 4.0);
+    }
+    #[test]
+    fn circles_no_faster_than_its_acceleration_can_turn() {
+        // From the far side, moving at 1.5 m/s already (say, arriving from afar): the command
+        // while circling is at most √(a·r), the speed at which the turn alone takes the whole
+        // 3 m/s² on the orbit's radius r ≥ touch distance + clearance.
+        let params = ExecutorParams::default();
+        let spec = &params.robot;
+        let ball = Vector2::new(0.0, 0.0);
+        let aim = Aim {
+            direction: Vector2::new(1.0, 0.0),
+            speed_mps: 4.0,
+        };
+        let me = RobotState {
+            key: RobotKey {
+                team: Team::Blue,
+                id: 2,
+            },
+            pos: Vector2::new(0.25, 0.05),
+            theta_rad: std::f64::consts::PI,
+            vel: Vector2::new(0.0, 1.5),
+            omega_radps: 0.0,
+            visible: true,
+        };
+        let to_go = angle_to_behind(&me, ball, aim).abs();
+        let radius = spec.touch_distance_m()
+            + params.align.clearance_m
+            + params.align.far_side_margin_m * to_go / std::f64::consts::PI;
+        let bound = (spec.max_accel_mps2 * radius).sqrt();
+        assert!(bound < 1.0, "{bound}");
+        let (motion, kick) = around_ball(&me, ball, aim, &params, &Ramp::measured(&me, 1.0));
+        let speed = field_velocity(me.theta_rad, &motion).linear.norm();
+        assert_eq!(kick, 0.0);
+        assert!(
+            speed <= bound + 1e-12 && speed > 0.9 * bound,
+            "{speed} vs {bound}"
+        );
     }
 }
