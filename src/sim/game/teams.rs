@@ -225,94 +225,85 @@ impl Teams {
         decisions: &mut Vec<GameDecision>,
     ) {
         let first = commands.len();
-        self.command_all(frame, referee, now_s, commands, decisions);
-        self.last.record(frame, &commands[first..], now_s);
-    }
-
-    fn command_all(
-        &mut self,
-        frame: &Frame,
-        referee: RefereeView,
-        now_s: f64,
-        commands: &mut Vec<RobotCommand>,
-        decisions: &mut Vec<GameDecision>,
-    ) {
-        let Some(ball) = frame.ball else {
-            commands.extend(frame.robots.iter().map(|r| RobotCommand::stop(r.key)));
-            return;
-        };
-        if referee.restart != self.last_restart {
-            self.last_restart = referee.restart;
-            self.restart_spot = referee.restart.map(|_| ball.pos);
-            self.stop_jobs();
-        }
-        if referee.stopped {
-            self.stop_jobs();
-            for robot in &frame.robots {
-                let spot = round_the_ball(
-                    robot.pos,
-                    ball.pos,
-                    self.restart_spot_of(frame, robot, referee),
-                    KEEP_AWAY_M,
-                );
-                commands.push(behaviour::go_to(
-                    frame,
-                    robot.key,
-                    spot,
-                    &self.params[&robot.key.team],
-                    &self.ramp(frame, robot.key, now_s),
-                ));
+        'plan: {
+            let Some(ball) = frame.ball else {
+                commands.extend(frame.robots.iter().map(|r| RobotCommand::stop(r.key)));
+                break 'plan;
+            };
+            if referee.restart != self.last_restart {
+                self.last_restart = referee.restart;
+                self.restart_spot = referee.restart.map(|_| ball.pos);
+                self.stop_jobs();
             }
-            return;
-        }
-        if self
-            .restart_spot
-            .is_some_and(|spot| (ball.pos - spot).norm() > IN_PLAY_M)
-        {
-            self.restart_spot = None;
-        }
-        let ball_team = self.ball_team(frame, referee);
-        for team in [Team::Yellow, Team::Blue] {
-            let s = attack_sign(team, referee.positive_half);
-            let in_own_area = in_defence_area(ball.pos, -s, &frame.geometry);
-            let keeper = RobotKey {
-                team,
-                id: GOALKEEPER_ID,
-            };
-            let field: Vec<&RobotState> = frame
-                .team(team)
-                .filter(|r| r.key.id != GOALKEEPER_ID)
-                .collect();
-            let nearest = self.player(team, &field, ball.pos);
-            // The keeper plays a ball in its own defence area (field robots may not enter).
-            let player = if in_own_area && frame.robot(keeper).is_some() {
-                Some(keeper)
-            } else {
-                nearest
-            };
-            for robot in frame.team(team) {
-                let key = robot.key;
-                let taken = self.restart_spot.is_none();
-                let (command, decision) = if Some(key) == player && team == ball_team {
-                    self.sda(frame, key, s, now_s)
-                } else if Some(key) == player && !taken {
-                    (self.keep_away(frame, robot, s, now_s), None)
-                } else if Some(key) == player {
-                    self.press(frame, key, s, now_s)
-                } else if key.id == GOALKEEPER_ID {
-                    (self.keep(frame, key, s, now_s), None)
-                } else if team == ball_team {
-                    (self.get_open(frame, key, player, s, now_s), None)
-                } else {
-                    (self.mark(frame, key, &field, player, s, now_s), None)
-                };
-                if decision.is_none_or(|d| d.behaviour != Behaviour::Sda) {
-                    self.end_job(key);
+            if referee.stopped {
+                self.stop_jobs();
+                for robot in &frame.robots {
+                    let spot = round_the_ball(
+                        robot.pos,
+                        ball.pos,
+                        self.restart_spot_of(frame, robot, referee),
+                        KEEP_AWAY_M,
+                    );
+                    commands.push(behaviour::go_to(
+                        frame,
+                        robot.key,
+                        spot,
+                        &self.params[&robot.key.team],
+                        &self.ramp(frame, robot.key, now_s),
+                    ));
                 }
-                commands.push(command);
-                decisions.extend(decision);
+                break 'plan;
+            }
+            if self
+                .restart_spot
+                .is_some_and(|spot| (ball.pos - spot).norm() > IN_PLAY_M)
+            {
+                self.restart_spot = None;
+            }
+            let ball_team = self.ball_team(frame, referee);
+            for team in [Team::Yellow, Team::Blue] {
+                let s = attack_sign(team, referee.positive_half);
+                let in_own_area = in_defence_area(ball.pos, -s, &frame.geometry);
+                let keeper = RobotKey {
+                    team,
+                    id: GOALKEEPER_ID,
+                };
+                let field: Vec<&RobotState> = frame
+                    .team(team)
+                    .filter(|r| r.key.id != GOALKEEPER_ID)
+                    .collect();
+                let nearest = self.player(team, &field, ball.pos);
+                // The keeper plays a ball in its own defence area (field robots may not enter).
+                let player = if in_own_area && frame.robot(keeper).is_some() {
+                    Some(keeper)
+                } else {
+                    nearest
+                };
+                for robot in frame.team(team) {
+                    let key = robot.key;
+                    let taken = self.restart_spot.is_none();
+                    let (command, decision) = if Some(key) == player && team == ball_team {
+                        self.sda(frame, key, s, now_s)
+                    } else if Some(key) == player && !taken {
+                        (self.keep_away(frame, robot, s, now_s), None)
+                    } else if Some(key) == player {
+                        self.press(frame, key, s, now_s)
+                    } else if key.id == GOALKEEPER_ID {
+                        (self.keep(frame, key, s, now_s), None)
+                    } else if team == ball_team {
+                        (self.get_open(frame, key, player, s, now_s), None)
+                    } else {
+                        (self.mark(frame, key, &field, player, s, now_s), None)
+                    };
+                    if decision.is_none_or(|d| d.behaviour != Behaviour::Sda) {
+                        self.end_job(key);
+                    }
+                    commands.push(command);
+                    decisions.extend(decision);
+                }
             }
         }
+        self.last.record(frame, &commands[first..], now_s);
     }
 
     /// Where `key`'s acceleration ramp starts for a behaviour's tick at `now_s`.
