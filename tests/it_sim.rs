@@ -209,7 +209,7 @@ fn exp1_dribble_move_beats_the_others_against_drive_to_ball_and_align_loses_agai
 }
 
 #[test]
-#[ignore = "two of its five orderings do not show (docs/simulator.md, Results): at 100 paired episodes, seed 1, A-D/D-R/D-M Drive to ball 590 mm 0/83/16 (D-M is not best: its turn in place at the dribbling limits takes 1.4 s, T is on its back in 0.4 s), Clear ball 590 mm 29/78/56 (holds), 690 mm 29/51/63 (D-R is not best); A-D is worst in all three"]
+#[ignore = "one of its five orderings does not show (docs/simulator.md, Results): at 100 paired episodes, seed 1, A-D/D-R/D-M Drive to ball 590 mm 2/42/4 (D-M is not best: its half turn in place at the dribbling limits takes 1.6 s, and T runs into its back after 1.05 s and knocks the ball off), Clear ball 590 mm 46/94/74 and 690 mm 46/99/64 (both hold); A-D is worst in all three"]
 fn exp2_align_is_worst_dribble_move_best_against_drive_and_dribble_rotate_best_against_clear() {
     // Table 3's qualitative findings (§4.2): A-D succeeds least in every cell; D-M most
     // against Drive to ball; D-R most against Clear ball.

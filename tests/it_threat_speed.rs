@@ -172,8 +172,10 @@ fn experiment_games(seed: &str) -> [(String, Vec<String>); 3] {
 /// order, but `sim-fast`'s interval reached down to `sim-base`'s value; seeds 1–2 alone (6
 /// games) before that followed the games' noise (`docs/threat.md`, "The 2-seed check").
 #[test]
-#[ignore = "plays 36 games of 10 simulated minutes and fits them (about 6 minutes on 2 cores \
-            in the dev profile); measured in docs/threat.md"]
+#[ignore = "fails since robots accelerate at their limit (2026-12-25): sim-fast's M_exit 0.29 m, \
+            its 95 % interval from 0.003 m, against sim-base's 0.10 m: the order holds, the \
+            spread does not; and it plays 36 games of 10 simulated minutes (about 5 minutes on \
+            2 cores in the dev profile); measured in docs/threat.md"]
 fn a_faster_opponent_gets_a_larger_fitted_threat_distance() {
     let dir = tempfile::tempdir().unwrap();
     let seeds: Vec<String> = (1..=12).map(|s| s.to_string()).collect();

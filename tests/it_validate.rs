@@ -169,7 +169,7 @@ fn simulate_game_writes_the_decisions_channel_to_mcap() {
 
 /// The issue's targets on the 20 simulated minutes of `docs/validation.md` (seed 1).
 #[test]
-#[ignore = "measured on 20 min, seed 1: P 0.998 and A 0.997 meet 0.98; maneuver 0.403 and SDA 0.829 against 0.90, kick precision 0.949 and recall 0.982 against 0.98, pass outcome 0.909 against 0.98, Table 1 23 of 40 cells within; labelled from the exact state (--true-frames) the maneuver is 0.390: the executor's D-R and D-M move alike, so no motion rule reaches 0.90 (docs/validation.md)"]
+#[ignore = "issue #15, blocked: measured on 20 min, seed 1: P 0.999 and A 0.995 meet 0.98; maneuver 0.443 and SDA 0.845 against 0.90, kick precision 0.964 and recall 0.981 against 0.98, pass outcome 0.938 against 0.98, Table 1 20 of 40 cells within; labelled from the exact state (--true-frames) the maneuver is 0.475: the executor's D-R and D-M move alike, so no motion rule reaches 0.90 (docs/validation.md)"]
 fn twenty_minutes_meet_every_target() {
     let out = run(&[
         "--quiet",
