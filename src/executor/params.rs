@@ -41,7 +41,9 @@ pub struct ControlParams {
     pub period_s: f64,
     /// The longest gap (s) between ticks still treated as one control period; longer gaps
     /// (a pause, a lost frame burst) are clamped so one tick never allows a huge velocity
-    /// change. Default 0.1: ER-Force's simulator stops a robot after 0.1 s without commands.
+    /// change. A command older than this is no longer in force, and the next acceleration
+    /// ramp starts from the measured velocity ([`super::motion::LastCommands`]). Default 0.1:
+    /// ER-Force's simulator stops a robot after 0.1 s without commands.
     pub max_period_s: f64,
     /// A skill fails as blocked after this long (s) stuck: D-M with no path to p_t, or any
     /// skill with an opponent on the ball as well (a stalemate). Default 1.0: the paper's
