@@ -118,10 +118,42 @@ fn a_recorded_episode_reads_back_as_a_log() {
     let mut lines = decisions.lines();
     assert_eq!(
         lines.next(),
-        Some("t_s,team,robot_id,skill,evaluation,aligned,threat,progress")
+        Some("t_s,log_time_ns,team,robot_id,skill,evaluation,aligned,threat,progress")
     );
     let first = lines.next().expect("ρ decided at least once");
     assert!(first.contains(",blue,0,D-M,"), "{first}");
+    // Each decision names the frame it was made on by the log time `frames` prints, so the
+    // two tables join exactly. Its episode time starts 0.5 s (the warm-up) into the log, and
+    // the frame it used is older by the online world model's delay: the ±2-frame robot fit
+    // waits two frames for its later detections, the frame clock up to one more, and the
+    // camera's 5 ms capture-to-send (t_s is printed to 0.1 ms).
+    let frames_csv = dir.path().join("frames.csv");
+    let out = run(&[
+        "--quiet",
+        "frames",
+        log.to_str().unwrap(),
+        "-o",
+        frames_csv.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&out), 0, "{}", String::from_utf8_lossy(&out.stderr));
+    let frames = fs::read_to_string(&frames_csv).unwrap();
+    let frame_times: std::collections::BTreeSet<i64> = frames
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(1).unwrap().parse().unwrap())
+        .collect();
+    let first_frame = *frame_times.first().unwrap();
+    for line in decisions.lines().skip(1) {
+        let mut fields = line.split(',');
+        let t_s: f64 = fields.next().unwrap().parse().unwrap();
+        let log_time_ns: i64 = fields.next().unwrap().parse().unwrap();
+        assert!(frame_times.contains(&log_time_ns), "{line}");
+        let lag_s = t_s + 0.5 - (log_time_ns - first_frame) as f64 * 1e-9;
+        assert!(
+            (-1e-4..=3.0 / 60.0 + 0.005 + 1e-4).contains(&lag_s),
+            "{line}: {lag_s} s"
+        );
+    }
     let episodes = fs::read_to_string(dir.path().join("episodes.csv")).unwrap();
     assert!(episodes.starts_with("episode,seed,outcome,steal,duration_s,kicks\n"));
     assert_eq!(episodes.lines().count(), 2);

@@ -77,7 +77,9 @@ pub(super) struct SimulateArgs {
     /// `/ssl_skills/decisions` for a `.mcap` name). Experiments: write every episode to DIR:
     /// `<episode>.log` (the rendered vision and referee as an
     /// SSL log, readable by every other subcommand), `<episode>.decisions.csv` (the executor's
-    /// choice per robot per frame) and `episodes.csv` (each episode's outcome). A recorded
+    /// choice per robot per frame: `t_s` is episode time, from the start 0.5 s into the log;
+    /// `log_time_ns` is that of the frame it decided on, as `frames` prints it, about 50 ms
+    /// earlier: the online world model's delay) and `episodes.csv` (each episode's outcome). A recorded
     /// episode goes on 0.5 s after the judge's decision, so the log shows what became of the
     /// last kick; the outcome is the judge's.
     #[arg(long, value_name = "DIR|FILE")]
@@ -212,9 +214,15 @@ fn write_recording(
 }
 
 fn write_decisions(out: &mut dyn io::Write, decisions: &[Timed<RobotDecision>]) -> io::Result<()> {
-    writeln!(out, "{}", RobotDecision::CSV_HEADER)?;
+    writeln!(out, "t_s,log_time_ns,{}", RobotDecision::CSV_HEADER)?;
     for d in decisions {
-        writeln!(out, "{:.4},{}", d.t_s, d.decision.csv_fields())?;
+        writeln!(
+            out,
+            "{:.4},{},{}",
+            d.t_s,
+            d.log_time_ns,
+            d.decision.csv_fields()
+        )?;
     }
     out.flush()
 }

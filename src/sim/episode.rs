@@ -125,10 +125,15 @@ pub struct EpisodeResult {
     pub kicks: u64,
 }
 
-/// A decision with its episode time.
+/// A decision with its episode time and the log time of the frame it was made on.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Timed<D> {
+    /// Episode time (s): 0 when the robots start, [`WARMUP_S`] after the recording's first
+    /// frame.
     pub t_s: f64,
+    /// The decided-on frame's `log_time_ns` (ns since the Unix epoch, the receive clock the
+    /// recording's messages carry), to join the decisions with the log's frames.
+    pub log_time_ns: i64,
     #[serde(flatten)]
     pub decision: D,
 }
@@ -221,8 +226,10 @@ pub fn run_episode<P: Policy, V: Perception>(
         }
         if let Some(rec) = &mut recording {
             rec.packets.extend(packets.iter().cloned());
+            let log_time_ns = seen.as_ref().map_or(0, |f| f.log_time_ns);
             rec.decisions.extend(decisions.iter().map(|d| Timed {
                 t_s: now_s,
+                log_time_ns,
                 decision: d.clone(),
             }));
             rec.truth.push(truth);

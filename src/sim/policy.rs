@@ -67,11 +67,10 @@ impl ProgressLabel {
 }
 
 impl RobotDecision {
-    /// The decisions table's columns (after the time column `t_s`).
-    pub const CSV_HEADER: &'static str =
-        "t_s,team,robot_id,skill,evaluation,aligned,threat,progress";
+    /// The decisions table's columns after the time columns.
+    pub const CSV_HEADER: &'static str = "team,robot_id,skill,evaluation,aligned,threat,progress";
 
-    /// The row's fields after the time, as CSV.
+    /// The row's fields after the time columns, as CSV.
     pub fn csv_fields(&self) -> String {
         let opt_bool = |b: Option<bool>| b.map(|b| b.to_string()).unwrap_or_default();
         format!(
