@@ -3,7 +3,8 @@
 //! SSL simulation protocol), optionally recorded.
 //!
 //! The loop: every datagram from the link is recorded (if asked), league streams go through the
-//! same `FrameBuilder` a log does, and each new frame gets one `Executor::tick`, whose command
+//! same `FrameBuilder` a log does (with [`WorldConfig::online`]'s windows, since the robot is
+//! controlled from it), and each new frame gets one `Executor::tick`, whose command
 //! goes out at once (and is re-sent by the link until the next one). The simulator's
 //! `dribbler_ball_contact` feedback is handed to the executor before each tick. The run ends at
 //! `--duration`, with `--once` when the job is done or failed, or on Ctrl-C / SIGTERM; then the

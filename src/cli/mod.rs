@@ -113,8 +113,9 @@ enum Command {
     Validate(validate::ValidateArgs),
     /// Run the executor for one robot on network vision (multicast or unicast), sending its
     /// commands to grSim, the ER-Force simulator or a base station over the SSL simulation
-    /// protocol; optionally record everything (SSL log + MCAP with the decisions). Ctrl-C stops
-    /// cleanly. See docs/simulators.md.
+    /// protocol; optionally record everything (SSL log + MCAP with the decisions). The world
+    /// model runs online: no reorder wait and a ±2-frame robot fit, whatever the configuration
+    /// says for those two. Ctrl-C stops cleanly. See docs/simulators.md.
     Live(live::LiveArgs),
     /// Print a shell completion script, e.g. `ssl-skills completions bash >
     /// ~/.local/share/bash-completion/completions/ssl-skills`.
