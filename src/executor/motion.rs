@@ -98,6 +98,14 @@ impl Ramp {
             period_s,
         }
     }
+
+    /// The angular velocity (rad/s) this ramp reaches toward `wanted` within the angular
+    /// acceleration of `limits`.
+    pub fn angular(&self, wanted: f64, limits: &Limits) -> f64 {
+        let step = limits.angular_accel_radps2 * self.period_s;
+        let from = self.from.angular_radps;
+        from + (wanted - from).clamp(-step, step)
+    }
 }
 
 /// The command (field frame) each robot was last sent, and when: where its next [`Ramp`]
@@ -176,12 +184,12 @@ pub fn command(robot: &RobotState, wanted: Velocity, limits: &Limits, ramp: &Ram
     if change.norm() > max_change {
         linear = from.linear + change * (max_change / change.norm());
     }
-    let angular = wanted
-        .angular_radps
-        .clamp(-limits.angular_radps, limits.angular_radps);
-    let max_turn_change = limits.angular_accel_radps2 * ramp.period_s;
-    let angular = from.angular_radps
-        + (angular - from.angular_radps).clamp(-max_turn_change, max_turn_change);
+    let angular = ramp.angular(
+        wanted
+            .angular_radps
+            .clamp(-limits.angular_radps, limits.angular_radps),
+        limits,
+    );
     let (s, c) = robot.theta_rad.sin_cos();
     Motion::Local {
         forward_mps: c * linear.x + s * linear.y,

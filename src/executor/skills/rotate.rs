@@ -88,9 +88,7 @@ fn circling(s: &Situation, error: f64, rotate: &RotateParams) -> Velocity {
     let max_omega = limits.angular_radps.min(limits.speed_mps / rotate.radius_m);
     let wanted = turn_rate(error, &limits).clamp(-max_omega, max_omega);
     // The angular rate this tick can reach: φ follows the ω actually commanded.
-    let step = limits.angular_accel_radps2 * s.ramp.period_s;
-    let from = s.ramp.from.angular_radps;
-    let omega = from + (wanted - from).clamp(-step, step);
+    let omega = s.ramp.angular(wanted, &limits);
     let phi = heading_offset_rad(omega, rotate.radius_m, rotate.mu, rotate.max_offset_rad);
     // Heading inward by φ: the velocity points φ outward of the heading.
     let travel = s.me.theta_rad - omega.signum() * phi;
